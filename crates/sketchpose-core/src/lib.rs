@@ -22,6 +22,7 @@ mod limits;
 mod math;
 mod metrics;
 mod orient;
+mod poly;
 mod skeleton;
 mod solutions;
 mod solve;

@@ -2,20 +2,35 @@
 //! one-axis joint (a hinge, or the swivel about a placed via mark).
 
 use crate::camera::Ray;
+use crate::poly::sign_changes;
 use nalgebra::{Point3, Unit, Vector3};
 use smallvec::SmallVec;
-use std::f64::consts::PI;
 
 /// Up to two angles, each with its squared distance, best first.
 pub(crate) type Minima = SmallVec<[(f64, f64); 2]>;
+
+/// (cos, sin) at -π, -3π/4, ..., 3π/4.
+const GRID: [(f64, f64); 8] = {
+    const H: f64 = std::f64::consts::FRAC_1_SQRT_2;
+    [
+        (-1.0, 0.0),
+        (-H, -H),
+        (0.0, -1.0),
+        (H, -H),
+        (1.0, 0.0),
+        (H, H),
+        (0.0, 1.0),
+        (-H, H),
+    ]
+};
 
 /// Angles (radians, right-hand rule about `axis` through `pivot`) at which the rotated `q`
 /// is locally nearest to `ray`, best first, each with its squared distance; at most two.
 ///
 /// The squared distance is a trigonometric polynomial of degree two in the angle,
-/// `k0 + k1 cos + k2 sin + k3 cos 2 + k4 sin 2`. Its minima are isolated by subdividing
-/// the circle with bounds on its derivatives, so none is missed however close two lie,
-/// and polished by safeguarded Newton steps.
+/// `k0 + k1 cos + k2 sin + k3 cos 2 + k4 sin 2`; its stationary points are the real roots
+/// of a quartic in the tangent of the half angle, each isolated exactly (none is missed
+/// however close two lie).
 pub(crate) fn nearest_angles(
     pivot: &Point3<f64>,
     axis: &Unit<Vector3<f64>>,
@@ -41,88 +56,43 @@ pub(crate) fn nearest_angles(
     let k3 = -(b * b - c * c) / 2.0;
     let k4 = -b * c;
     let k0 = big_a.norm_squared() + r * r - a * a - (b * b + c * c) / 2.0;
-    // f and its derivatives from (cos t, sin t); the double angles follow from them.
-    let f = |(co, si): (f64, f64)| {
-        k0 + k1 * co + k2 * si + k3 * (co * co - si * si) + k4 * 2.0 * co * si
-    };
+    // The minima are where f' turns from - to +. With z = tan(τ/2), t = t0 + τ, the
+    // quartic P(z) = f'(t) (1 + z²)² has the sign of f' and z grows with t; t0 + π, which
+    // z never reaches, is the point of a grid where |f'| is largest (so not a root).
     let df = |(co, si): (f64, f64)| {
         -k1 * si + k2 * co - 4.0 * k3 * co * si + 2.0 * k4 * (co * co - si * si)
     };
-    let ddf = |(co, si): (f64, f64)| {
-        -k1 * co - k2 * si - 4.0 * k3 * (co * co - si * si) - 8.0 * k4 * co * si
-    };
-
-    // Isolate every minimum: on an interval of half-width h about m, f' has no zero when
-    // |f'(m)| > h max|f''|, and at most one when |f''(m)| > h max|f'''| (f' monotone).
-    // The bounds are the harmonics' amplitudes; a minimum is where f' turns from - to +.
-    let (first, second) = (k1.hypot(k2), k3.hypot(k4));
-    let (max_ddf, max_dddf) = (first + 4.0 * second, first + 8.0 * second);
-    let at = |t: f64| {
-        let (si, co) = t.sin_cos();
-        (co, si)
-    };
-    const STEPS: usize = 16;
-    let step = 2.0 * PI / STEPS as f64;
-    let slopes: [f64; STEPS + 1] = std::array::from_fn(|i| df(at(-PI + step * i as f64)));
-    let mut brackets: SmallVec<[(f64, f64); 4]> = SmallVec::new();
-    // Intervals to examine, with f' at their ends.
-    let mut stack: SmallVec<[(f64, f64, f64, f64); 32]> = (0..STEPS)
-        .map(|i| {
-            (
-                -PI + step * i as f64,
-                -PI + step * (i + 1) as f64,
-                slopes[i],
-                slopes[i + 1],
-            )
-        })
-        .collect();
-    while let Some((lo, hi, slope_lo, slope_hi)) = stack.pop() {
-        let (mid, h) = ((lo + hi) / 2.0, (hi - lo) / 2.0);
-        let cs = at(mid);
-        let slope = df(cs);
-        if slope.abs() > h * max_ddf {
-            continue;
-        }
-        if ddf(cs).abs() > h * max_dddf || h < 1e-9 {
-            if slope_lo < 0.0 && slope_hi >= 0.0 {
-                brackets.push((lo, hi));
-            }
-            continue;
-        }
-        stack.push((lo, mid, slope_lo, slope));
-        stack.push((mid, hi, slope, slope_hi));
+    let (far, far_slope) = GRID
+        .iter()
+        .map(|&cs| (cs, df(cs)))
+        .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+        .expect("eight grid points");
+    if far_slope == 0.0 {
+        return minima;
     }
-    for (mut lo, mut hi) in brackets {
-        // Newton's method, safeguarded by bisection on the sign of f'.
-        let mut t = (lo + hi) / 2.0;
-        for _ in 0..60 {
-            let cs = at(t);
-            let slope = df(cs);
-            if slope > 0.0 {
-                hi = t;
-            } else {
-                lo = t;
-            }
-            let curvature = ddf(cs);
-            let newton = t - slope / curvature;
-            let next = if curvature > 0.0 && newton > lo && newton < hi {
-                newton
-            } else {
-                (lo + hi) / 2.0
-            };
-            let moved = (next - t).abs();
-            t = next;
-            if moved < 1e-14 {
-                break;
-            }
+    let (c0, s0) = (-far.0, -far.1);
+    let (c20, s20) = (c0 * c0 - s0 * s0, 2.0 * c0 * s0);
+    // f(t0 + τ) = k0 + l1 cos τ + l2 sin τ + l3 cos 2τ + l4 sin 2τ.
+    let (l1, l2) = (k1 * c0 + k2 * s0, k2 * c0 - k1 * s0);
+    let (l3, l4) = (k3 * c20 + k4 * s20, k4 * c20 - k3 * s20);
+    let quartic = [
+        l2 + 2.0 * l4,
+        -2.0 * l1 - 8.0 * l3,
+        -12.0 * l4,
+        -2.0 * l1 + 8.0 * l3,
+        -l2 + 2.0 * l4,
+    ];
+    // Cauchy's bound holds every root.
+    let bound = 1.0 + quartic[..4].iter().fold(0.0f64, |m, c| m.max(c.abs())) / quartic[4].abs();
+    for (z, rising) in sign_changes(&quartic, -bound, bound) {
+        if !rising {
+            continue;
         }
-        let angle = crate::math::wrap_angle(t);
-        if !minima
-            .iter()
-            .any(|(m, _)| crate::math::wrap_angle(m - angle).abs() < 1e-9)
-        {
-            minima.push((angle, f(at(t)).max(0.0)));
-        }
+        let w = 1.0 + z * z;
+        let (co, si) = ((1.0 - z * z) / w, 2.0 * z / w);
+        let value = k0 + l1 * co + l2 * si + l3 * (co * co - si * si) + l4 * 2.0 * co * si;
+        let angle = crate::math::wrap_angle(f64::atan2(s0, c0) + 2.0 * z.atan());
+        minima.push((angle, value.max(0.0)));
     }
     minima.sort_by(|x, y| x.1.total_cmp(&y.1));
     minima.truncate(2);
@@ -134,6 +104,7 @@ mod tests {
     use super::*;
     use nalgebra::UnitQuaternion;
     use proptest::prelude::*;
+    use std::f64::consts::PI;
 
     proptest! {
         #[test]

@@ -118,8 +118,11 @@ pub(crate) fn search(
     let (depth, ray) = *stages.last().expect("the effector is a goal");
     // Via marks guide the limb; when holding them keeps the effector off its ray (a
     // sketch's proportions), the whole chain is posed for the effector alone, and kept
-    // if that reaches the ray.
-    if stages.len() > 1 && ray.distance_squared(&limb.p[depth]) >= limb.threshold2 {
+    // if that reaches the ray; a ray beyond the chain's reach never is.
+    if stages.len() > 1
+        && ray.distance_squared(&limb.p[depth]) >= limb.threshold2
+        && ray.distance_squared(&limb.p[0]).sqrt() <= limb.reach()
+    {
         let staged = limb.locals.clone();
         iterations += limb.run_stage(&[(depth, ray)], 0, options.max_iterations);
         if ray.distance_squared(&limb.p[depth]) >= limb.threshold2 {
@@ -259,6 +262,11 @@ impl<'a> Limb<'a> {
         }
         let m = self.locals.len();
         self.p[m] = self.p[m - 1] + self.w[m - 1] * self.offsets[m];
+    }
+
+    /// The farthest the effector can be from the chain's root.
+    fn reach(&self) -> f64 {
+        self.offsets[1..].iter().map(|o| o.norm()).sum()
     }
 
     fn parent_rotation(&self, k: usize) -> UnitQuaternion<f64> {

@@ -1,0 +1,134 @@
+//! Real roots of small polynomials, isolated between the roots of the derivative.
+
+use smallvec::SmallVec;
+
+/// Roots, ascending, each with whether the polynomial rises through it.
+pub(crate) type Roots = SmallVec<[(f64, bool); 4]>;
+
+/// The roots in `[lo, hi]` where `p` changes sign, ascending; `p` has its coefficients in
+/// ascending order (`p[i]` multiplies `x^i`) and degree at most 4.
+///
+/// Between consecutive roots of `p'` the polynomial is monotone, so each sign change there
+/// holds exactly one root, found by Newton's method safeguarded by bisection. Roots of
+/// even multiplicity (no sign change) are not reported.
+pub(crate) fn sign_changes(p: &[f64], lo: f64, hi: f64) -> Roots {
+    let degree = p.iter().rposition(|&c| c != 0.0).unwrap_or(0);
+    let p = &p[..=degree];
+    let mut roots = Roots::new();
+    if degree == 0 {
+        return roots;
+    }
+    if degree == 1 {
+        let root = -p[0] / p[1];
+        if root > lo && root < hi {
+            roots.push((root, p[1] > 0.0));
+        }
+        return roots;
+    }
+    if degree == 2 {
+        // The stable pair of formulas (no cancellation).
+        let disc = p[1] * p[1] - 4.0 * p[2] * p[0];
+        if disc <= 0.0 {
+            return roots;
+        }
+        let q = -0.5 * (p[1] + p[1].signum() * disc.sqrt());
+        let (x0, x1) = (q / p[2], p[0] / q);
+        let (x0, x1) = (x0.min(x1), x0.max(x1));
+        // p rises through the larger root when it opens upwards.
+        for (x, rising) in [(x0, p[2] < 0.0), (x1, p[2] > 0.0)] {
+            if x > lo && x < hi {
+                roots.push((x, rising));
+            }
+        }
+        return roots;
+    }
+    let dp: SmallVec<[f64; 4]> = (1..=degree).map(|i| i as f64 * p[i]).collect();
+    let mut ends: SmallVec<[f64; 6]> = SmallVec::from_slice(&[lo]);
+    ends.extend(sign_changes(&dp, lo, hi).iter().map(|r| r.0));
+    ends.push(hi);
+    for w in ends.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let (pa, pb) = (eval(p, a), eval(p, b));
+        if (pa < 0.0) != (pb < 0.0) && pa != 0.0 && pb != 0.0 {
+            roots.push((monotone_root(p, &dp, a, b, pb > 0.0), pb > 0.0));
+        }
+    }
+    roots
+}
+
+/// The root of `p` in `[a, b]`, where `p` is monotone and changes sign (`rising` when it
+/// goes from negative to positive).
+fn monotone_root(p: &[f64], dp: &[f64], mut a: f64, mut b: f64, rising: bool) -> f64 {
+    let mut x = 0.5 * (a + b);
+    for _ in 0..200 {
+        let v = eval(p, x);
+        if v == 0.0 {
+            return x;
+        }
+        if (v > 0.0) == rising {
+            b = x;
+        } else {
+            a = x;
+        }
+        let newton = x - v / eval(dp, x);
+        if (newton - x).abs() <= 1e-15 * (1.0 + x.abs()) {
+            return newton.clamp(a, b);
+        }
+        x = if newton > a && newton < b {
+            newton
+        } else {
+            0.5 * (a + b)
+        };
+    }
+    x
+}
+
+/// `p(x)` by Horner's rule.
+pub(crate) fn eval(p: &[f64], x: f64) -> f64 {
+    p.iter().rev().fold(0.0, |acc, &c| acc * x + c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn the_roots_of_a_product_of_factors_are_found(
+            mut r in prop::collection::vec(-5.0f64..5.0, 1..=4),
+            scale in prop_oneof![-3.0f64..-0.1, 0.1f64..3.0],
+        ) {
+            r.sort_by(f64::total_cmp);
+            prop_assume!(r.windows(2).all(|w| w[1] - w[0] > 1e-3));
+            // Expand scale * prod (x - r_i).
+            let mut p = vec![scale];
+            for &root in &r {
+                let mut next = vec![0.0; p.len() + 1];
+                for (i, &c) in p.iter().enumerate() {
+                    next[i + 1] += c;
+                    next[i] -= root * c;
+                }
+                p = next;
+            }
+            let found = sign_changes(&p, -10.0, 10.0);
+            prop_assert_eq!(found.len(), r.len());
+            for (i, (f, t)) in found.iter().zip(&r).enumerate() {
+                prop_assert!((f.0 - t).abs() < 1e-7, "{} vs {}", f.0, t);
+                // The sign of p just above its largest root is the sign of `scale`.
+                let above = (r.len() - 1 - i) % 2 == 0;
+                prop_assert_eq!(f.1, (scale > 0.0) == above);
+            }
+        }
+    }
+
+    #[test]
+    fn a_double_root_is_no_sign_change() {
+        // (x - 1)^2 (x + 2): only -2 changes sign.
+        let p = [2.0, -3.0, 0.0, 1.0];
+        let found = sign_changes(&p, -10.0, 10.0);
+        assert_eq!(found.len(), 1);
+        assert!((found[0].0 + 2.0).abs() < 1e-12);
+        assert!(found[0].1);
+    }
+}

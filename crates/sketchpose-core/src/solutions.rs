@@ -35,6 +35,22 @@ pub fn enumerate_limb(
     options: &SolverOptions,
     count: usize,
 ) -> Vec<LimbSolution> {
+    enumerate_limb_after(skeleton, start, chain, goals, camera, options, count, None)
+}
+
+/// [`enumerate_limb`] given its first solve, the plain [`crate::pose_limb`] from `start`,
+/// when that is already known (with its time, microseconds).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn enumerate_limb_after(
+    skeleton: &Skeleton,
+    start: &Pose,
+    chain: &Chain,
+    goals: &[Goal],
+    camera: &Camera,
+    options: &SolverOptions,
+    count: usize,
+    mut first: Option<(LimbOutcome, f64)>,
+) -> Vec<LimbSolution> {
     let start_frames = skeleton.forward(start);
     let carried = skeleton.subtree(chain.joints[0]);
     let cost = |outcome: &LimbOutcome| {
@@ -64,7 +80,7 @@ pub fn enumerate_limb(
     // Depth-first over (branch prefix, start configuration). The roots are the start pose,
     // the mirrored counterpart of every solution found and, once that search is spent
     // with solutions still missing, restarts with the limb's hinges at other points of
-    // their ranges (another extension of the limb, tried whole chain first).
+    // their ranges (another extension of the limb).
     let mut roots: Vec<Pose> = vec![start.clone()];
     let mut stack: Vec<(Vec<u8>, usize)> = vec![(Vec::new(), 0)];
     let mut solves = 0;
@@ -91,20 +107,21 @@ pub fn enumerate_limb(
             break;
         };
         solves += 1;
-        let clock = Instant::now();
-        let from = &roots[root];
-        let outcome = crate::ik::search(
-            skeleton,
-            from,
-            &skeleton.forward(from),
-            chain,
-            goals,
-            camera,
-            options,
-            &prefix,
-            restarted,
-        );
-        let time_us = clock.elapsed().as_secs_f64() * 1e6;
+        let (outcome, time_us) = first.take().unwrap_or_else(|| {
+            let clock = Instant::now();
+            let from = &roots[root];
+            let outcome = crate::ik::search(
+                skeleton,
+                from,
+                &skeleton.forward(from),
+                chain,
+                goals,
+                camera,
+                options,
+                &prefix,
+            );
+            (outcome, clock.elapsed().as_secs_f64() * 1e6)
+        });
         // Children: flip each choice made after the prefix; the deepest is explored first.
         for i in prefix.len()..outcome.decisions.len() {
             let mut child = outcome.decisions[..i].to_vec();

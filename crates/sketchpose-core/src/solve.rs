@@ -2,18 +2,19 @@
 //! every limb with its alternatives, and rank full-body combinations by work.
 
 use crate::error::Error;
-use crate::ik::{pose_limb, Chain, Goal, SolverOptions};
+use crate::ik::{pose_limb, Chain, Goal, LimbOutcome, SolverOptions};
 use crate::metrics::Work;
 use crate::orient::{orient, CameraModel, OrientOptions, Orientation};
 use crate::skeleton::{Pose, Skeleton};
 use crate::solutions::{
-    best_combinations, enumerate_limb, fits_as_well, limb_work, order_by_fit_then_work,
+    best_combinations, enumerate_limb_after, fits_as_well, limb_work, order_by_fit_then_work,
     LimbSolution,
 };
 
 /// A cost larger than any work, so that combinations fitting worse rank last.
 const WORSE_FIT_J: f64 = 1e9;
 use nalgebra::{Point3, Vector2, Vector3};
+use std::time::Instant;
 
 /// The posing method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -130,16 +131,17 @@ pub fn solve(skeleton: &Skeleton, request: &Request) -> Result<Response, Error> 
         &request.orient_options,
     )?;
 
-    let chosen = choose_orientation(skeleton, request, &limbs, &candidates);
+    let (chosen, firsts) = choose_orientation(skeleton, request, &limbs, &candidates);
     let orientation = candidates.remove(chosen);
     let start = skeleton.rest_pose(orientation.world_from_model);
 
     let count = request.solutions.max(1);
     let results: Vec<LimbResult> = limbs
         .into_iter()
-        .map(|(target, chain, goals)| LimbResult {
+        .zip(firsts)
+        .map(|((target, chain, goals), first)| LimbResult {
             target,
-            solutions: enumerate_limb(
+            solutions: enumerate_limb_after(
                 skeleton,
                 &start,
                 &chain,
@@ -147,6 +149,7 @@ pub fn solve(skeleton: &Skeleton, request: &Request) -> Result<Response, Error> 
                 &orientation.camera,
                 &request.solver,
                 count,
+                Some(first),
             ),
             chain,
         })
@@ -217,21 +220,25 @@ type Limb = (usize, Chain, Vec<Goal>);
 /// Chooses among the orientation hypotheses with the whole body (DESIGN §4.1): among
 /// those that fit the torso marks about as well as the best, the one whose limbs reach
 /// their marks with the least squared pixel error, then the least work, then the most
-/// upright.
+/// upright. Returns its index and, per limb, its first solve from the chosen start (with
+/// its time, microseconds), which the enumeration of alternatives reuses.
 fn choose_orientation(
     skeleton: &Skeleton,
     request: &Request,
     limbs: &[Limb],
     candidates: &[Orientation],
-) -> usize {
+) -> (usize, Vec<(LimbOutcome, f64)>) {
     let best_rms = candidates[0].rms_px;
     let n = request.orient.len() as f64;
     let score = |o: &Orientation| {
         let start = skeleton.rest_pose(o.world_from_model);
         let start_frames = skeleton.forward(&start);
         let (mut error2, mut work) = (o.rms_px.powi(2) * n, 0.0);
+        let mut firsts = Vec::with_capacity(limbs.len());
         for (_, chain, goals) in limbs {
+            let clock = Instant::now();
             let limb = pose_limb(skeleton, &start, chain, goals, &o.camera, &request.solver);
+            let time_us = clock.elapsed().as_secs_f64() * 1e6;
             error2 += limb.error_px.powi(2);
             let carried = skeleton.subtree(chain.joints[0]);
             work += limb_work(
@@ -243,20 +250,24 @@ fn choose_orientation(
                 &limb.local_rotations,
             )
             .work_j;
+            firsts.push((limb, time_us));
         }
         let upright = (o.world_from_model.rotation * Vector3::y()).y;
-        (error2, work, upright)
+        ((error2, work, upright), firsts)
     };
-    let plausible: Vec<(usize, (f64, f64, f64))> = candidates
+    let mut plausible: Vec<_> = candidates
         .iter()
         .enumerate()
         .filter(|(_, o)| o.rms_px <= best_rms * 1.5 + 1.0)
-        .map(|(i, o)| (i, score(o)))
+        .map(|(i, o)| {
+            let (key, firsts) = score(o);
+            (i, key, firsts)
+        })
         .collect();
-    plausible
-        .iter()
-        .min_by(|(_, a), (_, b)| {
-            let close = |x: f64, y: f64, rel: f64, abs: f64| (x - y).abs() <= rel * x.max(y) + abs;
+    let close = |x: f64, y: f64, rel: f64, abs: f64| (x - y).abs() <= rel * x.max(y) + abs;
+    let best = (0..plausible.len())
+        .min_by(|&i, &j| {
+            let (a, b) = (plausible[i].1, plausible[j].1);
             if !close(a.0, b.0, 0.01, 0.25) {
                 a.0.total_cmp(&b.0)
             } else if !close(a.1, b.1, 0.01, 1e-6) {
@@ -265,7 +276,9 @@ fn choose_orientation(
                 b.2.total_cmp(&a.2)
             }
         })
-        .map_or(0, |(i, _)| *i)
+        .expect("the best-fitting candidate is plausible");
+    let (index, _, firsts) = plausible.swap_remove(best);
+    (index, firsts)
 }
 
 fn validate_camera(request: &Request) -> Result<Vector2<f64>, Error> {

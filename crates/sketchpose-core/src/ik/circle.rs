@@ -106,6 +106,25 @@ mod tests {
     use proptest::prelude::*;
     use std::f64::consts::PI;
 
+    #[test]
+    fn a_minimum_at_the_half_turn_is_found() {
+        // A straight limb folding about y: the point (1, 0, 0) is nearest the line
+        // x = -1.5 (parallel to z) when turned by π, at (-1, 0, 0), 0.5 away.
+        let ray = Ray {
+            origin: Point3::new(-1.5, 0.0, 3.0),
+            direction: -Vector3::z_axis(),
+        };
+        let found = nearest_angles(
+            &Point3::origin(),
+            &Vector3::y_axis(),
+            &Point3::new(1.0, 0.0, 0.0),
+            &ray,
+        );
+        assert_eq!(found.len(), 1);
+        assert!((found[0].0.abs() - PI).abs() < 1e-9, "{found:?}");
+        assert!((found[0].1 - 0.25).abs() < 1e-12);
+    }
+
     proptest! {
         #[test]
         fn the_best_angle_beats_a_fine_scan(

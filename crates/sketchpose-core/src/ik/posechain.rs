@@ -32,11 +32,19 @@ use smallvec::SmallVec;
 /// Per-joint storage of a chain, inline for chains of up to eight joints.
 type PerJoint<T> = SmallVec<[T; 8]>;
 
-/// Steps per half turn when a joint's turn is scanned because the limits clamp it.
-const SWING_STEPS: usize = 6;
+/// Steps per half turn when a joint's turn is scanned because the limits clamp it, and of
+/// the via-mark swivel's scan. 6 fit the demo's via-mark limbs no better than 3 and cost
+/// 1.4 times as much; 1 (no scan) fit them worse (a foot 10 px off instead of 0.1 px).
+const SWING_STEPS: usize = 3;
 
 /// A pass that lowers a stage's error by less than this fraction ends the stage.
 const STALL: f64 = 1e-3;
+
+/// So do `CREEP_PASSES` passes that together lower it by less than `CREEP`: a limb
+/// creeping towards a ray it cannot quite reach would otherwise run to the cap (the paper
+/// bench's slowest solves, `docs/performance.md`).
+const CREEP_PASSES: usize = 5;
+const CREEP: f64 = 0.2;
 
 /// The result of posing one limb.
 #[derive(Debug, Clone, PartialEq)]
@@ -455,12 +463,20 @@ impl<'a> Limb<'a> {
         // The joint that may swivel about the axis through the via mark just placed.
         let swivel = (stage > 0).then(|| if stage == 1 { 0 } else { stages[stage - 2].0 });
         let mut iterations = 0;
+        let mut history: SmallVec<[f64; CREEP_PASSES]> = SmallVec::new();
         while iterations < max_iterations {
             if ray.distance_squared(&self.p[hi]) < self.threshold2 {
                 break;
             }
-            iterations += 1;
             let before = self.total_error(stages, stage);
+            if history.len() == CREEP_PASSES {
+                if before >= history[0] * (1.0 - CREEP) {
+                    break;
+                }
+                history.remove(0);
+            }
+            history.push(before);
+            iterations += 1;
             if let Some(j) = swivel {
                 self.swivel(j, lo, hi, &ray, stages, stage, before, iterations == 1);
             }

@@ -22,9 +22,10 @@ from ._native import (
 )
 from .api import Actor, Limb, LimbSolution, Orientation, PoseResult, Solution, orient, pose
 from .demo import demo_request
-from .request import PoseRequest, RequestError, parse_request
+from .request import METHODS, PoseRequest, RequestError, parse_request
 
 __all__ = [
+    "METHODS",
     "Actor",
     "BadTargetError",
     "DegenerateMarksError",

@@ -20,6 +20,7 @@ __all__ = [
     "UnknownJointError",
     "__version__",
     "solve",
+    "solve_chain",
 ]
 
 __version__: str
@@ -74,4 +75,22 @@ def solve(
     method: str = "posechain",
     max_iterations: int = 100,
     tolerance: float = 0.001,
+) -> dict[str, Any]: ...
+def solve_chain(
+    skeleton: Skeleton,
+    *,
+    method: str,
+    chain: Sequence[int],
+    effector: int,
+    local_rotations: npt.NDArray[np.float64],
+    root_rotation: npt.NDArray[np.float64],
+    root_translation: npt.NDArray[np.float64],
+    camera: str,
+    intrinsic: float,
+    principal_px: tuple[float, float],
+    pixel: tuple[float, float],
+    max_iterations: int = 100,
+    tolerance: float = 0.001,
+    repeats: int = 1,
+    trace: bool = False,
 ) -> dict[str, Any]: ...

@@ -65,7 +65,7 @@ MAX_SOLUTIONS = 32
 """Most solutions a request may ask for."""
 
 CameraModel = Literal["weak-perspective", "perspective"]
-Method = Literal["posechain"]
+Method = Literal["posechain", "jacobian", "closest-point", "closest-point-jacobian", "ccd", "fabrik"]
 CAMERA_MODELS: tuple[str, ...] = get_args(CameraModel)
 METHODS: tuple[str, ...] = get_args(Method)
 
@@ -358,7 +358,8 @@ class PoseRequest(BaseModel):
     resolves), ``image`` (:class:`Image`), ``camera`` (:class:`Camera`), ``orient``
     (at least five :class:`Mark` on rigid torso joints, distinct), ``targets``
     (:class:`Target` list, distinct joints), ``solutions`` (1..32, how many alternatives
-    to return) and ``method`` (``"posechain"``). Every mark must lie inside the image.
+    to return) and ``method`` (``"posechain"``, or a baseline of ``METHODS``, see
+    ``docs/methods.md``). Every mark must lie inside the image.
     Instances are immutable; use ``model_copy(update=...)`` to derive a variant.
     """
 

@@ -207,7 +207,8 @@ ERROR_CASES = [
     (lambda d: d.update(camera={"fov": 60}), "camera.fov", "unknown field"),
     (lambda d: d.update(camera="perspective"), "camera", "must be an object"),
     (lambda d: d.update(method="magic"), "method",
-     "method: unknown method 'magic'; expected 'posechain'"),
+     "method: unknown method 'magic'; expected 'posechain', 'jacobian', 'closest-point', "
+     "'closest-point-jacobian', 'ccd' or 'fabrik'"),
     (lambda d: d.update(solutions=0), "solutions", "solutions: must be between 1 and 32, got 0"),
     (lambda d: d.update(solutions=33), "solutions", "must be between 1 and 32, got 33"),
     (lambda d: d.update(solutions=2.0), "solutions", "must be an integer"),

@@ -28,7 +28,10 @@ mod solve;
 
 pub use crate::camera::{Camera, Projection, Ray};
 pub use crate::error::Error;
-pub use crate::ik::{pose_limb, Chain, Goal, LimbOutcome, SolverOptions};
+pub use crate::ik::{
+    pose_limb, pose_limb_ccd, pose_limb_closest_point, pose_limb_closest_point_jacobian,
+    pose_limb_fabrik, pose_limb_jacobian, Chain, Goal, LimbOutcome, SolverOptions,
+};
 pub use crate::limits::{BallLimit, HingeLimit, JointLimit};
 pub use crate::math::{rotation_between, swing_twist};
 pub use crate::metrics::{physical_work, Work, GRAVITY};

@@ -2,7 +2,7 @@
 //! every limb with its alternatives, and rank full-body combinations by work.
 
 use crate::error::Error;
-use crate::ik::{pose_limb, Chain, Goal, SolverOptions};
+use crate::ik::{Chain, Goal, SolverOptions};
 use crate::metrics::Work;
 use crate::orient::{orient, CameraModel, OrientOptions, Orientation};
 use crate::skeleton::{Pose, Skeleton};
@@ -20,6 +20,17 @@ use nalgebra::{Point3, Vector2, Vector3};
 pub enum Method {
     /// The paper's PoseChain / PoseChainTop.
     PoseChain,
+    /// Baselines (paper §5, `docs/methods.md`): one solve per limb, no alternatives.
+    /// Damped least squares onto the ray ("blind" IK).
+    Jacobian,
+    /// Chaudhuri et al. 2004: the ray's point nearest the start effector, then CCD.
+    ClosestPoint,
+    /// The same point, then damped least squares.
+    ClosestPointJacobian,
+    /// Cyclic coordinate descent toward the ray.
+    Ccd,
+    /// FABRIK toward the ray's point nearest the start effector.
+    Fabrik,
 }
 
 /// A joint marked at a pixel.
@@ -139,15 +150,26 @@ pub fn solve(skeleton: &Skeleton, request: &Request) -> Result<Response, Error> 
         .into_iter()
         .map(|(target, chain, goals)| LimbResult {
             target,
-            solutions: enumerate_limb(
-                skeleton,
-                &start,
-                &chain,
-                &goals,
-                &orientation.camera,
-                &request.solver,
-                count,
-            ),
+            solutions: if request.method == Method::PoseChain {
+                enumerate_limb(
+                    skeleton,
+                    &start,
+                    &chain,
+                    &goals,
+                    &orientation.camera,
+                    &request.solver,
+                    count,
+                )
+            } else {
+                vec![baseline_solution(
+                    skeleton,
+                    &start,
+                    &chain,
+                    &goals,
+                    &orientation.camera,
+                    request,
+                )]
+            },
             chain,
         })
         .collect();
@@ -185,6 +207,35 @@ pub fn solve(skeleton: &Skeleton, request: &Request) -> Result<Response, Error> 
         limbs: results,
         solutions,
     })
+}
+
+/// A baseline's one solve of a limb, with its work and time.
+fn baseline_solution(
+    skeleton: &Skeleton,
+    start: &Pose,
+    chain: &Chain,
+    goals: &[Goal],
+    camera: &crate::camera::Camera,
+    request: &Request,
+) -> LimbSolution {
+    let clock = std::time::Instant::now();
+    let outcome = request
+        .method
+        .pose_limb(skeleton, start, chain, goals, camera, &request.solver);
+    let time_us = clock.elapsed().as_secs_f64() * 1e6;
+    let work = limb_work(
+        skeleton,
+        start,
+        &skeleton.forward(start),
+        &skeleton.subtree(chain.joints[0]),
+        chain,
+        &outcome.local_rotations,
+    );
+    LimbSolution {
+        outcome,
+        work,
+        time_us,
+    }
 }
 
 fn compose(start: &Pose, limbs: &[LimbResult], picks: Vec<usize>) -> BodySolution {
@@ -231,7 +282,14 @@ fn choose_orientation(
         let start_frames = skeleton.forward(&start);
         let (mut error2, mut work) = (o.rms_px.powi(2) * n, 0.0);
         for (_, chain, goals) in limbs {
-            let limb = pose_limb(skeleton, &start, chain, goals, &o.camera, &request.solver);
+            let limb = request.method.pose_limb(
+                skeleton,
+                &start,
+                chain,
+                goals,
+                &o.camera,
+                &request.solver,
+            );
             error2 += limb.error_px.powi(2);
             let carried = skeleton.subtree(chain.joints[0]);
             work += limb_work(

@@ -1,6 +1,7 @@
 //! PyO3 bindings for sketchpose-core: thin, typed, errors mapped to exceptions.
 //! Exposed to Python as `sketchpose._native` and re-exported by `sketchpose`.
 
+mod bench;
 mod errors;
 mod skeleton;
 mod solve;
@@ -12,6 +13,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<skeleton::PySkeleton>()?;
     m.add_function(wrap_pyfunction!(solve::solve, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::solve_chain, m)?)?;
     errors::register(m)?;
     Ok(())
 }

@@ -21,7 +21,7 @@ fn bad(message: String) -> PyErr {
     err
 }
 
-fn vector3(v: Vec<f64>, what: &str) -> PyResult<Vector3<f64>> {
+pub(crate) fn vector3(v: Vec<f64>, what: &str) -> PyResult<Vector3<f64>> {
     <[f64; 3]>::try_from(v)
         .map(Vector3::from)
         .map_err(|_| bad(format!("{what} must have 3 numbers")))

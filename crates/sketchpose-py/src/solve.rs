@@ -111,15 +111,16 @@ pub(crate) fn solve<'py>(
             ))
         }
     };
-    let method = match method {
-        "posechain" => core::Method::PoseChain,
-        other => {
-            return Err(input_error(
-                "method",
-                format!("unknown method '{other}'; expected 'posechain'"),
-            ))
-        }
-    };
+    let method = core::Method::from_name(method).ok_or_else(|| {
+        let names: Vec<&str> = core::Method::ALL.iter().map(|m| m.name()).collect();
+        input_error(
+            "method",
+            format!(
+                "unknown method '{method}'; expected one of {}",
+                names.join(", ")
+            ),
+        )
+    })?;
     if !(tolerance.is_finite() && tolerance > 0.0) {
         return Err(input_error(
             "tolerance",

@@ -1,13 +1,23 @@
 //! Inverse kinematics onto target rays.
 //!
 //! [`pose_limb`] is the paper's search-based IK (PoseChain / PoseChainTop, Algorithms 1-2);
-//! the baselines of §5 will live beside it, one file each.
+//! the baselines of §5 live beside it, one file each (`docs/methods.md`).
 
+mod ccd;
 mod chain;
 mod circle;
+mod closest_point;
+mod fabrik;
+mod jacobian;
+mod linkage;
+mod method;
 mod posechain;
 
+pub use ccd::pose_limb_ccd;
 pub use chain::{Chain, Goal};
+pub use closest_point::{pose_limb_closest_point, pose_limb_closest_point_jacobian};
+pub use fabrik::pose_limb_fabrik;
+pub use jacobian::pose_limb_jacobian;
 pub(crate) use posechain::{mirrored, search};
 pub use posechain::{pose_limb, LimbOutcome};
 

@@ -1,0 +1,182 @@
+//! The working state the baselines share: a chain's local rotations, the positions they
+//! give, the limit projection after every update, and the common stopping rule.
+
+use super::chain::{Chain, Goal};
+use super::posechain::LimbOutcome;
+use super::SolverOptions;
+use crate::camera::{Camera, Ray};
+use crate::limits::JointLimit;
+use crate::skeleton::{Pose, Skeleton};
+use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
+
+/// An iteration that lowers the method's objective by less than this fraction ends the
+/// solve (PoseChain's stall rule).
+const STALL: f64 = 1e-3;
+
+/// A chain's joints, root first, with their rotations and world positions.
+pub(crate) struct Linkage<'a> {
+    base: Isometry3<f64>,
+    /// Offsets of the chain joints and, last, of the effector.
+    offsets: Vec<Vector3<f64>>,
+    rest: Vec<UnitQuaternion<f64>>,
+    bones: Vec<Unit<Vector3<f64>>>,
+    pub(crate) limits: Vec<&'a JointLimit>,
+    pub(crate) locals: Vec<UnitQuaternion<f64>>,
+    /// Positions of the chain joints and, last, of the effector.
+    pub(crate) p: Vec<Point3<f64>>,
+    /// World rotations of the chain joints.
+    pub(crate) w: Vec<UnitQuaternion<f64>>,
+}
+
+impl<'a> Linkage<'a> {
+    pub(crate) fn new(skeleton: &'a Skeleton, start: &Pose, chain: &Chain) -> Self {
+        let frames = skeleton.forward(start);
+        let joint = |j: usize| skeleton.joint(j);
+        let base = joint(chain.joints[0])
+            .parent
+            .map_or(start.world_from_model, |p| frames[p]);
+        let mut offsets: Vec<_> = chain.joints.iter().map(|&j| joint(j).offset).collect();
+        offsets.push(joint(chain.effector).offset);
+        let m = chain.joints.len();
+        let mut linkage = Linkage {
+            base,
+            offsets,
+            rest: chain
+                .joints
+                .iter()
+                .map(|&j| joint(j).rest_rotation)
+                .collect(),
+            bones: chain.joints.iter().map(|&j| *skeleton.bone(j)).collect(),
+            limits: chain.joints.iter().map(|&j| &joint(j).limit).collect(),
+            locals: chain
+                .joints
+                .iter()
+                .map(|&j| start.local_rotations[j])
+                .collect(),
+            p: vec![Point3::origin(); m + 1],
+            w: vec![UnitQuaternion::identity(); m],
+        };
+        linkage.forward_from(0);
+        linkage
+    }
+
+    pub(crate) fn len(&self) -> usize {
+        self.locals.len()
+    }
+
+    pub(crate) fn effector(&self) -> Point3<f64> {
+        self.p[self.len()]
+    }
+
+    /// The length of the bone from joint `k` to the next joint (or the effector).
+    pub(crate) fn bone_length(&self, k: usize) -> f64 {
+        self.offsets[k + 1].norm()
+    }
+
+    /// Recomputes positions and world rotations from joint `k` down.
+    pub(crate) fn forward_from(&mut self, k: usize) {
+        for i in k..self.len() {
+            let (pos, parent) = if i == 0 {
+                (
+                    self.base * Point3::from(self.offsets[0]),
+                    self.base.rotation,
+                )
+            } else {
+                (
+                    self.p[i - 1] + self.w[i - 1] * self.offsets[i],
+                    self.w[i - 1],
+                )
+            };
+            self.p[i] = pos;
+            self.w[i] = parent * self.locals[i];
+        }
+        let m = self.len();
+        self.p[m] = self.p[m - 1] + self.w[m - 1] * self.offsets[m];
+    }
+
+    pub(crate) fn parent_rotation(&self, k: usize) -> UnitQuaternion<f64> {
+        if k == 0 {
+            self.base.rotation
+        } else {
+            self.w[k - 1]
+        }
+    }
+
+    /// Turns joint `k` by `world_turn` about its own position, then projects its rotation
+    /// onto its limits. Positions are not updated (call [`Linkage::forward_from`]), so
+    /// several joints can be turned from the same configuration.
+    pub(crate) fn turn(&mut self, k: usize, world_turn: &UnitQuaternion<f64>) {
+        let wp = self.parent_rotation(k);
+        let wanted = wp.inverse() * world_turn * wp * self.locals[k];
+        let delta = self.rest[k].inverse() * wanted;
+        self.locals[k] = self.rest[k] * self.limits[k].project(&delta, &self.bones[k]);
+    }
+
+    /// The world axis of hinge joint `k`.
+    pub(crate) fn hinge_axis(
+        &self,
+        k: usize,
+        local_axis: &Unit<Vector3<f64>>,
+    ) -> Unit<Vector3<f64>> {
+        Unit::new_normalize(self.parent_rotation(k) * (self.rest[k] * local_axis.into_inner()))
+    }
+}
+
+/// Runs `step` until the effector is within the success threshold of `ray`, an iteration
+/// lowers `objective` (squared metres, of the effector) by less than [`STALL`], or the
+/// iteration cap; returns the best configuration visited.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn iterate(
+    mut linkage: Linkage<'_>,
+    skeleton: &Skeleton,
+    chain: &Chain,
+    goals: &[Goal],
+    camera: &Camera,
+    ray: &Ray,
+    options: &SolverOptions,
+    objective: impl Fn(&Point3<f64>) -> f64,
+    mut step: impl FnMut(&mut Linkage<'_>),
+) -> LimbOutcome {
+    let threshold2 = (options.tolerance * chain.length(skeleton)).powi(2);
+    let mut best = (objective(&linkage.effector()), linkage.locals.clone());
+    let mut iterations = 0;
+    while iterations < options.max_iterations
+        && ray.distance_squared(&linkage.effector()) >= threshold2
+    {
+        iterations += 1;
+        let before = objective(&linkage.effector());
+        step(&mut linkage);
+        let after = objective(&linkage.effector());
+        if after < best.0 {
+            best = (after, linkage.locals.clone());
+        }
+        if after >= before * (1.0 - STALL) || after.is_nan() {
+            break;
+        }
+    }
+    linkage.locals = best.1;
+    linkage.forward_from(0);
+    let error2 = ray.distance_squared(&linkage.effector());
+    let error_px = goals
+        .iter()
+        .filter_map(|g| chain.depth_of(g.joint).map(|d| (d, g.pixel)))
+        .map(|(d, pixel)| (camera.project(&linkage.p[d]) - pixel).norm())
+        .fold(0.0, f64::max);
+    LimbOutcome {
+        local_rotations: linkage.locals,
+        converged: error2 < threshold2,
+        iterations,
+        error_m: error2.sqrt(),
+        error_px,
+        decisions: Vec::new(),
+    }
+}
+
+/// The effector's ray: the goal on the chain's effector.
+pub(crate) fn effector_ray(chain: &Chain, goals: &[Goal], camera: &Camera) -> Ray {
+    let goal = goals
+        .iter()
+        .find(|g| g.joint == chain.effector)
+        .expect("the effector is a goal");
+    camera.ray(&goal.pixel)
+}

@@ -1,0 +1,172 @@
+//! `solve_chain`: one chain posed by one method, timed inside Rust, for the benchmarks
+//! (`sketchpose bench`): Python's call overhead stays out of the measured time.
+
+use crate::errors::InputError;
+use crate::skeleton::{quaternion, rotations_array, vector3, PySkeleton};
+use nalgebra::{Isometry3, Translation3, Vector2};
+use numpy::{PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use sketchpose_core as core;
+use std::time::Instant;
+
+fn input_error(field: &str, message: String) -> PyErr {
+    let err = InputError::new_err(format!("{field}: {message}"));
+    Python::with_gil(|py| {
+        let _ = err.value(py).setattr("field", field);
+    });
+    err
+}
+
+/// Poses the chain `chain` (rotating joints, root first, each the parent of the next, then
+/// `effector`) from the full-body start pose onto the ray of `pixel` with `method`.
+///
+/// Returns `error_m`, `error_px`, `start_error_m`, `work_j`, `net_potential_j`,
+/// `iterations`, `converged`, `time_us` (the median of `repeats` identical solves),
+/// `local_rotations` (the chain's, `(m, 4)`) and, with `trace`, `trace_m`: the error after
+/// each iteration (`Method::error_trace`).
+#[pyfunction]
+#[pyo3(signature = (
+    skeleton, *, method, chain, effector, local_rotations, root_rotation, root_translation,
+    camera, intrinsic, principal_px, pixel, max_iterations = 100, tolerance = 1e-3,
+    repeats = 1, trace = false,
+))]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn solve_chain<'py>(
+    py: Python<'py>,
+    skeleton: &PySkeleton,
+    method: &str,
+    chain: Vec<usize>,
+    effector: usize,
+    local_rotations: PyReadonlyArray2<'py, f64>,
+    root_rotation: PyReadonlyArray1<'py, f64>,
+    root_translation: PyReadonlyArray1<'py, f64>,
+    camera: &str,
+    intrinsic: f64,
+    principal_px: (f64, f64),
+    pixel: (f64, f64),
+    max_iterations: usize,
+    tolerance: f64,
+    repeats: usize,
+    trace: bool,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = &skeleton.inner;
+    let method = core::Method::from_name(method).ok_or_else(|| {
+        let names: Vec<&str> = core::Method::ALL.iter().map(|m| m.name()).collect();
+        input_error(
+            "method",
+            format!(
+                "unknown method '{method}'; expected one of {}",
+                names.join(", ")
+            ),
+        )
+    })?;
+    let parent_ok = |j: usize, p: usize| j < s.len() && s.joint(j).parent == Some(p);
+    let linked = !chain.is_empty()
+        && chain[0] < s.len()
+        && chain.windows(2).all(|w| parent_ok(w[1], w[0]))
+        && parent_ok(effector, chain[chain.len() - 1]);
+    if !linked {
+        return Err(input_error(
+            "chain",
+            "must be joints each the parent of the next, the last the effector's parent".into(),
+        ));
+    }
+    let locals = local_rotations.as_array();
+    if locals.shape() != [s.len(), 4] {
+        return Err(input_error(
+            "local_rotations",
+            format!("must have shape ({}, 4), got {:?}", s.len(), locals.shape()),
+        ));
+    }
+    let local_rotations = locals
+        .outer_iter()
+        .enumerate()
+        .map(|(i, r)| quaternion(&r.to_vec(), &format!("local_rotations[{i}]")))
+        .collect::<PyResult<Vec<_>>>()?;
+    let start = core::Pose {
+        world_from_model: Isometry3::from_parts(
+            Translation3::from(vector3(
+                root_translation.as_array().to_vec(),
+                "root_translation",
+            )?),
+            quaternion(&root_rotation.as_array().to_vec(), "root_rotation")?,
+        ),
+        local_rotations,
+    };
+    let projection = match camera {
+        "weak-perspective" => core::Projection::WeakPerspective { scale: intrinsic },
+        "perspective" => core::Projection::Perspective { focal: intrinsic },
+        other => {
+            return Err(input_error(
+                "camera",
+                format!(
+                    "unknown camera model '{other}'; expected 'weak-perspective' or 'perspective'"
+                ),
+            ))
+        }
+    };
+    let camera = core::Camera {
+        projection,
+        principal: Vector2::new(principal_px.0, principal_px.1),
+    };
+    let chain = core::Chain {
+        joints: chain,
+        effector,
+    };
+    let goals = [core::Goal {
+        joint: effector,
+        pixel: Vector2::new(pixel.0, pixel.1),
+    }];
+    let options = core::SolverOptions {
+        max_iterations,
+        tolerance,
+        ..Default::default()
+    };
+
+    let (outcome, mut times, errors) = py.allow_threads(|| {
+        let mut times = Vec::with_capacity(repeats.max(1));
+        let mut outcome = None;
+        for _ in 0..repeats.max(1) {
+            let clock = Instant::now();
+            let out = method.pose_limb(s, &start, &chain, &goals, &camera, &options);
+            times.push(clock.elapsed().as_secs_f64() * 1e6);
+            outcome = Some(out);
+        }
+        let errors =
+            trace.then(|| method.error_trace(s, &start, &chain, &goals, &camera, &options));
+        (outcome.expect("at least one solve"), times, errors)
+    });
+    times.sort_by(f64::total_cmp);
+    let start_frames = s.forward(&start);
+    let end = start.with_rotations(&chain.joints, &outcome.local_rotations);
+    let work = core::physical_work(
+        s,
+        &start_frames,
+        &s.forward(&end),
+        &s.subtree(chain.joints[0]),
+    );
+    let ray = camera.ray(&goals[0].pixel);
+
+    let d = PyDict::new(py);
+    d.set_item("error_m", outcome.error_m)?;
+    d.set_item("error_px", outcome.error_px)?;
+    d.set_item(
+        "start_error_m",
+        ray.distance_squared(&start_frames[effector].translation.vector.into())
+            .sqrt(),
+    )?;
+    d.set_item("work_j", work.work_j)?;
+    d.set_item("net_potential_j", work.net_potential_j)?;
+    d.set_item("iterations", outcome.iterations)?;
+    d.set_item("converged", outcome.converged)?;
+    d.set_item("time_us", times[times.len() / 2])?;
+    d.set_item(
+        "local_rotations",
+        rotations_array(py, outcome.local_rotations.iter().copied()),
+    )?;
+    if let Some(errors) = errors {
+        d.set_item("trace_m", errors)?;
+    }
+    Ok(d)
+}

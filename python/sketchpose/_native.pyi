@@ -19,6 +19,7 @@ __all__ = [
     "TooFewMarksError",
     "UnknownJointError",
     "__version__",
+    "project_limits",
     "solve",
     "solve_chain",
 ]
@@ -94,3 +95,6 @@ def solve_chain(
     repeats: int = 1,
     trace: bool = False,
 ) -> dict[str, Any]: ...
+def project_limits(
+    skeleton: Skeleton, local_rotations: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]: ...

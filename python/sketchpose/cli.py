@@ -145,6 +145,64 @@ def _cmd_actor(args: argparse.Namespace) -> None:
         print(f"{j['name']:<14} {parent:<14} {pos:>26} {j['mass_kg']:>9.2f}  {j['limit']['type']}")
 
 
+def _cmd_bench(args: argparse.Namespace) -> None:
+    from . import bench  # matplotlib and the experiments load only for this command
+
+    out = Path(args.output)
+    if args.bench == "paper":
+        bench.run_paper(out, experiments=args.experiments, seed=args.seed)
+    elif args.bench == "scaling":
+        bench.run_scaling(out, trials=args.trials, seed=args.seed)
+    else:
+        bench.run_peers(out, experiments=args.experiments, seed=args.seed)
+
+
+def _add_bench(sub: Any) -> None:
+    b = sub.add_parser(
+        "bench",
+        help="reproduce the paper's experiments against the baselines",
+        description="Benchmarks (docs/performance.md): 'paper' runs the paper's experiments for every "
+        "method, 'scaling' times chains of 2 to 30 joints, 'peers' compares with IK libraries "
+        "(the optional 'bench' extra: ikpy, pybullet).",
+    )
+    kinds = b.add_subparsers(dest="bench", required=True, parser_class=_Parser)
+    paper = kinds.add_parser(
+        "paper",
+        help="the paper's experiments: report.md, table1.csv, figures, summary.json",
+        description="About 250 experiments as in the paper's section 5, for every method; writes "
+        "report.md, table1.csv, fig7_error_vs_time.png, work_by_method.png, convergence.png and "
+        "summary.json into the output folder.",
+    )
+    paper.add_argument("--experiments", type=int, default=250, help="number of experiments (default: 250)")
+    scaling = kinds.add_parser(
+        "scaling",
+        help="time per solve against chain length (2 to 30 joints)",
+        description="Synthetic chains of 2 to 30 joints; writes scaling.md, scaling.png and scaling.json.",
+    )
+    scaling.add_argument("--trials", type=int, default=20, help="targets per chain length (default: 20)")
+    peers = kinds.add_parser(
+        "peers",
+        help="the arm tasks through ikpy and pybullet, beside ours",
+        description="The paper's arm experiments through peer IK libraries (given the ray's closest "
+        "point as their target) beside sketchpose's methods; writes peers.md and peers.json. Needs the "
+        "optional 'bench' extra (pip install 'sketchpose[bench]'); missing libraries are skipped.",
+    )
+    peers.add_argument("--experiments", type=int, default=100, help="number of arm tasks (default: 100)")
+    for p, default in (
+        (paper, "out/bench/paper"),
+        (scaling, "out/bench/scaling"),
+        (peers, "out/bench/peers"),
+    ):
+        p.add_argument(
+            "--seed",
+            type=int,
+            default=0,
+            help="random seed (default: 0); the same seed gives the same numbers",
+        )
+        p.add_argument("-o", "--output", default=default, help="output folder (default: %(default)s)")
+        p.set_defaults(run=_cmd_bench)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sketchpose", description="Pose a 3D character from marks on a 2D picture.")
     parser.add_argument("--version", action="version", version=f"sketchpose {__version__}")
@@ -181,6 +239,7 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("name", help="actor name ('default')")
     a.add_argument("--json", action="store_true", help="print JSON (units: m, kg, rad)")
     a.set_defaults(run=_cmd_actor)
+    _add_bench(sub)
     return parser
 
 

@@ -170,3 +170,32 @@ pub(crate) fn solve_chain<'py>(
     }
     Ok(d)
 }
+
+/// Each joint's local rotation `(n, 4)` projected onto its limit (`JointLimit::project`):
+/// random poses made feasible, for the benchmarks.
+#[pyfunction]
+pub(crate) fn project_limits<'py>(
+    py: Python<'py>,
+    skeleton: &PySkeleton,
+    local_rotations: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
+    let s = &skeleton.inner;
+    let locals = local_rotations.as_array();
+    if locals.shape() != [s.len(), 4] {
+        return Err(input_error(
+            "local_rotations",
+            format!("must have shape ({}, 4), got {:?}", s.len(), locals.shape()),
+        ));
+    }
+    let projected = locals
+        .outer_iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let q = quaternion(&r.to_vec(), &format!("local_rotations[{i}]"))?;
+            let joint = s.joint(i);
+            let delta = joint.rest_rotation.inverse() * q;
+            Ok(joint.rest_rotation * joint.limit.project(&delta, s.bone(i)))
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    Ok(rotations_array(py, projected.into_iter()))
+}

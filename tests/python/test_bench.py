@@ -98,3 +98,20 @@ def test_exponent_of_a_power_law_is_recovered():
     lengths = [2, 4, 8, 16, 30]
     assert fit_exponent(lengths, [3.0 * n**2 for n in lengths]) == pytest.approx(2.0)
     assert fit_exponent(lengths, [5.0 * math.sqrt(n) for n in lengths]) == pytest.approx(0.5)
+
+
+def test_scaling_and_peers_run_small(tmp_path):
+    done = _bench("scaling", "--trials", "1", "-o", str(tmp_path / "s"))
+    assert done.returncode == 0, done.stderr
+    scaling = json.loads((tmp_path / "s" / "scaling.json").read_text())
+    assert set(scaling["methods"]) == set(sp.METHODS)
+    for s in scaling["methods"].values():
+        assert [r["joints"] for r in s["by_length"]] == scaling["lengths"]
+        assert all(0.0 <= r["success_rate"] <= 1.0 for r in s["by_length"])
+    done = _bench("peers", "--experiments", "2", "-o", str(tmp_path / "p"))
+    assert done.returncode == 0, done.stderr
+    peers = json.loads((tmp_path / "p" / "peers.json").read_text())
+    assert set(sp.METHODS) <= set(peers["methods"])
+    for lib in peers["skipped"]:  # a library that is not installed is named, not an error
+        assert f"{lib} is not installed" in done.stdout
+    assert all(0.0 <= s["success_rate"] <= 1.0 for s in peers["methods"].values())

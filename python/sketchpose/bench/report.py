@@ -12,7 +12,7 @@ def _f(value: float | None, digits: int = 1) -> str:
 
 
 def _pct(value: float | None) -> str:
-    return "n/a" if value is None else f"{100 * value:.0f} %"
+    return "n/a" if value is None else f"{100 * value:.1f} %"
 
 
 def headline_table(summary: Mapping[str, Any]) -> str:

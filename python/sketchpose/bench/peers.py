@@ -222,8 +222,9 @@ def run_peers(
         for e in tqdm(arm, desc="bench peers", unit="task", disable=not progress):
             task = ArmTask(actor, e)
             for m in METHODS:
-                call = lambda m=m: _native.solve_chain(  # noqa: E731
-                    actor.skeleton, method=m, tolerance=TOLERANCE, repeats=3, **e.native_args()
+                kw = e.native_args()
+                call = lambda m=m, kw=kw: _native.solve_chain(  # noqa: E731
+                    actor.skeleton, method=m, tolerance=TOLERANCE, repeats=3, **kw
                 )
                 r, wall = _timed(call, 1)
                 results[m].append({"converged": r["converged"], "time_us": r["time_us"], "call_us": wall})
@@ -268,8 +269,8 @@ def peers_report(summary: dict[str, Any]) -> str:
     lines = [
         "# sketchpose bench peers",
         "",
-        f"{summary['tasks']} arm tasks of `bench paper` (seed {summary['seed']}). The libraries are given the "
-        "ray's point nearest the effector at the start (they solve to points, not rays); success is the "
+        f"{summary['tasks']} arm tasks of `bench paper` (seed {summary['seed']}). The libraries are given "
+        "the ray's point nearest the effector at the start (they solve to points, not rays); success is the "
         f"effector within {TOLERANCE:g} x the arm's length of the ray, as for every method. sketchpose's "
         "times: inside Rust (median of 3) and the whole Python call; the libraries': their Python call "
         f"(median of 3). pybullet-tuned: jointDamping {PYBULLET_DAMPING}, {MAX_ITERATIONS} "
@@ -280,8 +281,8 @@ def peers_report(summary: dict[str, Any]) -> str:
     ]
     for n, s in summary["methods"].items():
         lines.append(
-            f"| `{n}` | {100 * s['success_rate']:.1f} % | {s['time_us_median']:.1f} / {s['time_us_p95']:.1f} | "
-            f"{s['call_us_median']:.1f} |"
+            f"| `{n}` | {100 * s['success_rate']:.1f} % | {s['time_us_median']:.1f} / "
+            f"{s['time_us_p95']:.1f} | {s['call_us_median']:.1f} |"
         )
     if summary["skipped"]:
         lines += ["", f"Not installed, skipped: {', '.join(summary['skipped'])}."]

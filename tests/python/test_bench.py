@@ -115,3 +115,20 @@ def test_scaling_and_peers_run_small(tmp_path):
     for lib in peers["skipped"]:  # a library that is not installed is named, not an error
         assert f"{lib} is not installed" in done.stdout
     assert all(0.0 <= s["success_rate"] <= 1.0 for s in peers["methods"].values())
+
+
+def test_peers_skips_libraries_that_are_not_installed(tmp_path, monkeypatch):
+    import importlib.util
+
+    from sketchpose.bench import peers
+
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name in peers.PEERS else real(name, *a)
+    )
+    lines: list[str] = []
+    summary = peers.run_peers(tmp_path, experiments=2, progress=False, log=lines.append)
+    assert summary["skipped"] == list(peers.PEERS)
+    assert set(summary["methods"]) == set(sp.METHODS)
+    assert any("ikpy is not installed" in line for line in lines)
+    assert "Not installed, skipped: ikpy, pybullet." in (tmp_path / "peers.md").read_text()

@@ -15,12 +15,12 @@ use crate::solutions::{
 const WORSE_FIT_J: f64 = 1e9;
 use nalgebra::{Point3, Vector2, Vector3};
 
-/// The posing method.
+/// The posing method. The baselines of paper §5 (`docs/methods.md`) pose each limb with one
+/// solve and return no alternatives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
     /// The paper's PoseChain / PoseChainTop.
     PoseChain,
-    /// Baselines (paper §5, `docs/methods.md`): one solve per limb, no alternatives.
     /// Damped least squares onto the ray ("blind" IK).
     Jacobian,
     /// Chaudhuri et al. 2004: the ray's point nearest the start effector, then CCD.

@@ -109,21 +109,40 @@ def convergence(path: Path, runs: Runs, cap: int) -> None:
 
 
 def scaling(path: Path, result: Mapping[str, Any]) -> None:
-    """Median time per solve against the number of joints (log-log), with fitted exponents."""
+    """Median time per solve and per iteration against the number of joints (log-log), with
+    the fitted exponents."""
     methods = list(result["methods"])
     colours = _colours(methods)
-    fig, ax = plt.subplots(figsize=(8, 5))
-    for m in methods:
-        s = result["methods"][m]
-        n = [r["joints"] for r in s["by_length"]]
-        t = [r["time_us_median"] for r in s["by_length"]]
-        e = s["exponent_time_per_solve"]
-        ax.plot(n, t, marker="o", color=colours[m], label=f"{m} (exponent {e:.2f})" if e else m)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("rotating joints in the chain (log scale)")
-    ax.set_ylabel("median time per solve (µs, log scale)")
-    ax.set_title("Time per solve against chain length (synthetic chains, reachable targets)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 5))
+    panels = (
+        (left, "time_us_median", "exponent_time_per_solve", "median time per solve (µs, log scale)"),
+        (
+            right,
+            "time_per_iteration_us_median",
+            "exponent_time_per_iteration",
+            "median time per iteration (µs, log scale)",
+        ),
+    )
+    for ax, key, exponent, label in panels:
+        for m in methods:
+            s = result["methods"][m]
+            n = [r["joints"] for r in s["by_length"]]
+            e = s[exponent]
+            ax.plot(
+                n,
+                [r[key] for r in s["by_length"]],
+                marker="o",
+                color=colours[m],
+                label=f"{m} (exponent {e:.2f})" if e is not None else m,
+            )
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xticks(result["lengths"], [str(n) for n in result["lengths"]])
+        ax.minorticks_off()
+        ax.set_xlabel("rotating joints in the chain (log scale)")
+        ax.set_ylabel(label)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=8)
+    left.set_title("Time per solve against chain length")
+    right.set_title("Time per iteration against chain length")
     _save(fig, path)

@@ -241,3 +241,40 @@ fn methods_round_trip_their_names() {
     }
     assert_eq!(Method::from_name("magic"), None);
 }
+
+#[test]
+fn error_traces_never_rise_and_end_at_the_solve() {
+    // Every method keeps the best configuration it visited by its own objective and stops on
+    // its own rule, so for the methods aiming at the ray, capping at k + 1 iterations can only
+    // lower the error reached at k. The point methods aim at a point: their distance to the
+    // ray may rise on the way (the closest-point drift of the paper's Table 1).
+    let s = default_actor();
+    let options = SolverOptions::default();
+    for case in cases(&s, 5) {
+        for method in Method::ALL {
+            let goals = [case.goal];
+            let trace =
+                method.error_trace(&s, &case.start, &case.chain, &goals, &case.camera, &options);
+            let full =
+                method.pose_limb(&s, &case.start, &case.chain, &goals, &case.camera, &options);
+            assert!(!trace.is_empty() || full.iterations == 0);
+            if matches!(method, Method::PoseChain | Method::Jacobian | Method::Ccd) {
+                for w in trace.windows(2) {
+                    assert!(
+                        w[1] <= w[0] + 1e-12,
+                        "{method:?}: trace rose {} -> {}",
+                        w[0],
+                        w[1]
+                    );
+                }
+            }
+            if let Some(last) = trace.last() {
+                assert!(
+                    (last - full.error_m).abs() < 1e-12,
+                    "{method:?}: trace ends at {last}, solve at {}",
+                    full.error_m
+                );
+            }
+        }
+    }
+}

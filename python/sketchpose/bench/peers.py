@@ -125,7 +125,7 @@ def _ikpy_solver(task: ArmTask) -> Callable[[], np.ndarray]:
 
 _URDF = """<?xml version="1.0"?>
 <robot name="arm">
-  <link name="base"/><link name="lx"/><link name="ly"/><link name="lz"/><link name="fore"/><link name="hand"/>
+{links}
   <joint name="ax" type="revolute"><parent link="base"/><child link="lx"/><axis xyz="1 0 0"/>
     <limit lower="-3.1416" upper="3.1416" effort="1" velocity="1"/></joint>
   <joint name="ay" type="revolute"><parent link="lx"/><child link="ly"/><axis xyz="0 1 0"/>
@@ -139,6 +139,14 @@ _URDF = """<?xml version="1.0"?>
 """
 
 
+# Inertia only to keep pybullet's URDF importer quiet: the base is fixed and IK ignores it.
+_LINKS = "\n".join(
+    f'  <link name="{n}"><inertial><mass value="1"/>'
+    '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>'
+    for n in ("base", "lx", "ly", "lz", "fore", "hand")
+)
+
+
 def _pybullet_solver(task: ArmTask, client: int, folder: Path, tuned: bool) -> Callable[[], np.ndarray]:
     import pybullet as pb
 
@@ -146,6 +154,7 @@ def _pybullet_solver(task: ArmTask, client: int, folder: Path, tuned: bool) -> C
     xyz = lambda v: " ".join(f"{x:.9g}" for x in v)  # noqa: E731
     path.write_text(
         _URDF.format(
+            links=_LINKS,
             fore=xyz(task.fore_offset),
             hand=xyz(task.hand_offset),
             axis=xyz(task.hinge_axis),

@@ -19,7 +19,9 @@ __all__ = [
     "TooFewMarksError",
     "UnknownJointError",
     "__version__",
+    "project_limits",
     "solve",
+    "solve_chain",
 ]
 
 __version__: str
@@ -75,3 +77,24 @@ def solve(
     max_iterations: int = 100,
     tolerance: float = 0.001,
 ) -> dict[str, Any]: ...
+def solve_chain(
+    skeleton: Skeleton,
+    *,
+    method: str,
+    chain: Sequence[int],
+    effector: int,
+    local_rotations: npt.NDArray[np.float64],
+    root_rotation: npt.NDArray[np.float64],
+    root_translation: npt.NDArray[np.float64],
+    camera: str,
+    intrinsic: float,
+    principal_px: tuple[float, float],
+    pixel: tuple[float, float],
+    max_iterations: int = 100,
+    tolerance: float = 0.001,
+    repeats: int = 1,
+    trace: bool = False,
+) -> dict[str, Any]: ...
+def project_limits(
+    skeleton: Skeleton, local_rotations: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]: ...

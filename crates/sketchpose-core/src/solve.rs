@@ -2,7 +2,7 @@
 //! every limb with its alternatives, and rank full-body combinations by work.
 
 use crate::error::Error;
-use crate::ik::{pose_limb, Chain, Goal, LimbOutcome, SolverOptions};
+use crate::ik::{Chain, Goal, LimbOutcome, SolverOptions};
 use crate::metrics::Work;
 use crate::orient::{orient, CameraModel, OrientOptions, Orientation};
 use crate::skeleton::{Pose, Skeleton};
@@ -16,11 +16,22 @@ const WORSE_FIT_J: f64 = 1e9;
 use nalgebra::{Point3, Vector2, Vector3};
 use std::time::Instant;
 
-/// The posing method.
+/// The posing method. The baselines of paper §5 (`docs/methods.md`) pose each limb with one
+/// solve and return no alternatives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Method {
     /// The paper's PoseChain / PoseChainTop.
     PoseChain,
+    /// Damped least squares onto the ray ("blind" IK).
+    Jacobian,
+    /// Chaudhuri et al. 2004: the ray's point nearest the start effector, then CCD.
+    ClosestPoint,
+    /// The same point, then damped least squares.
+    ClosestPointJacobian,
+    /// Cyclic coordinate descent toward the ray.
+    Ccd,
+    /// FABRIK toward the ray's point nearest the start effector.
+    Fabrik,
 }
 
 /// A joint marked at a pixel.
@@ -141,16 +152,33 @@ pub fn solve(skeleton: &Skeleton, request: &Request) -> Result<Response, Error> 
         .zip(firsts)
         .map(|((target, chain, goals), first)| LimbResult {
             target,
-            solutions: enumerate_limb_after(
-                skeleton,
-                &start,
-                &chain,
-                &goals,
-                &orientation.camera,
-                &request.solver,
-                count,
-                Some(first),
-            ),
+            solutions: if request.method == Method::PoseChain {
+                enumerate_limb_after(
+                    skeleton,
+                    &start,
+                    &chain,
+                    &goals,
+                    &orientation.camera,
+                    &request.solver,
+                    count,
+                    Some(first),
+                )
+            } else {
+                let (outcome, time_us) = first;
+                let work = limb_work(
+                    skeleton,
+                    &start,
+                    &skeleton.forward(&start),
+                    &skeleton.subtree(chain.joints[0]),
+                    &chain,
+                    &outcome.local_rotations,
+                );
+                vec![LimbSolution {
+                    outcome,
+                    work,
+                    time_us,
+                }]
+            },
             chain,
         })
         .collect();
@@ -220,8 +248,9 @@ type Limb = (usize, Chain, Vec<Goal>);
 /// Chooses among the orientation hypotheses with the whole body (DESIGN §4.1): among
 /// those that fit the torso marks about as well as the best, the one whose limbs reach
 /// their marks with the least squared pixel error, then the least work, then the most
-/// upright. Returns its index and, per limb, its first solve from the chosen start (with
-/// its time, microseconds), which the enumeration of alternatives reuses.
+/// upright. Returns its index and, per limb, the first solve (by the request's method)
+/// from the chosen start, with its time in microseconds: the search for alternatives starts
+/// from it, and it is a baseline method's only solve.
 fn choose_orientation(
     skeleton: &Skeleton,
     request: &Request,
@@ -237,7 +266,14 @@ fn choose_orientation(
         let mut firsts = Vec::with_capacity(limbs.len());
         for (_, chain, goals) in limbs {
             let clock = Instant::now();
-            let limb = pose_limb(skeleton, &start, chain, goals, &o.camera, &request.solver);
+            let limb = request.method.pose_limb(
+                skeleton,
+                &start,
+                chain,
+                goals,
+                &o.camera,
+                &request.solver,
+            );
             let time_us = clock.elapsed().as_secs_f64() * 1e6;
             error2 += limb.error_px.powi(2);
             let carried = skeleton.subtree(chain.joints[0]);

@@ -80,9 +80,11 @@ pub(crate) fn enumerate_limb_after(
     // Depth-first over (branch prefix, start configuration). The roots are the start pose,
     // the mirrored counterpart of every solution found and, once that search is spent
     // with solutions still missing, restarts with the limb's hinges at other points of
-    // their ranges (another extension of the limb).
+    // their ranges (another extension of the limb, tried whole chain first).
     let mut roots: Vec<Pose> = vec![start.clone()];
-    let mut stack: Vec<(Vec<u8>, usize)> = vec![(Vec::new(), 0)];
+    // Each entry: the branch prefix, the root, and the search order to follow (`None` for
+    // a fresh search).
+    let mut stack: Vec<(Vec<u8>, usize, Option<bool>)> = vec![(Vec::new(), 0, None)];
     let mut solves = 0;
     let mut restarted = false;
     loop {
@@ -98,12 +100,12 @@ pub(crate) fn enumerate_limb_after(
             // Pushed in reverse so that they are tried in the order listed.
             for fraction in RESTARTS.into_iter().rev() {
                 roots.push(with_hinges_at(skeleton, start, chain, fraction));
-                stack.push((Vec::new(), roots.len() - 1));
+                stack.push((Vec::new(), roots.len() - 1, Some(true)));
             }
             budget = solves + 2 * RESTARTS.len();
             continue;
         }
-        let Some((prefix, root)) = stack.pop() else {
+        let Some((prefix, root, order)) = stack.pop() else {
             break;
         };
         solves += 1;
@@ -119,6 +121,7 @@ pub(crate) fn enumerate_limb_after(
                 camera,
                 options,
                 &prefix,
+                order,
             );
             (outcome, clock.elapsed().as_secs_f64() * 1e6)
         });
@@ -126,7 +129,7 @@ pub(crate) fn enumerate_limb_after(
         for i in prefix.len()..outcome.decisions.len() {
             let mut child = outcome.decisions[..i].to_vec();
             child.push(1 - outcome.decisions[i]);
-            stack.push((child, root));
+            stack.push((child, root, Some(outcome.root_first)));
         }
         let distinct = |s: &LimbSolution| joint_distance(&s.outcome, &outcome) > options.distinct;
         if outcome.converged {
@@ -140,7 +143,7 @@ pub(crate) fn enumerate_limb_after(
                     &outcome.local_rotations,
                 ) {
                     roots.push(mirror);
-                    stack.push((Vec::new(), roots.len() - 1));
+                    stack.push((Vec::new(), roots.len() - 1, None));
                 }
                 let work = cost(&outcome);
                 found.push(LimbSolution {

@@ -169,6 +169,7 @@ pub(crate) fn iterate(
         error_m: error2.sqrt(),
         error_px,
         decisions: Vec::new(),
+        root_first: false,
     }
 }
 

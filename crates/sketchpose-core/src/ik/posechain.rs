@@ -7,12 +7,13 @@
 //! the joint's limits, the sub-chain below is searched recursively, and the whole
 //! sub-chain is restored when the step did not reduce the error. Deviations from the
 //! paper: PoseChainTop starts from the current error, not infinity, and iterations stop
-//! once a pass no longer reduces it, so that the error never grows; and the first pass
-//! tries the whole chain before the sub-chains from the end up. From a straight start the
-//! end-first order lets the hinge fold the limb towards a ray near its root, a local
-//! minimum it cannot leave: over the 200 random reachable arm targets of the `report`
-//! bench (from the rest pose), end first failed 7 and needed 32 passes at the 95th
-//! percentile; whole chain first failed 1, needed 1 pass, and did 16 % less work.
+//! once a pass no longer reduces it, so that the error never grows; and a search that
+//! stalls short of a ray within reach runs again, with the iterations left, trying the
+//! whole chain first. From a straight start the end-first order can let the hinge fold
+//! the limb towards a ray near its root, a local minimum it cannot leave. Trying the
+//! whole chain first always avoids that but moves the heavy root joints first: on the
+//! paper bench it raised PoseChain's mean work from 6.7 J to 11.2 J; the retry lifted
+//! success from 95.6 % to 97.6 % at the same work (`docs/performance.md`).
 //!
 //! Intermediate ("via") marks split the chain into stages posed root first; in a later
 //! stage the joint above the placed via mark may also swivel about the axis through it,
@@ -60,6 +61,8 @@ pub struct LimbOutcome {
     pub error_px: f64,
     /// The branch taken at each two-way choice (0 = the better candidate).
     pub(crate) decisions: Vec<u8>,
+    /// Whether the search that found it tried the whole chain first.
+    pub(crate) root_first: bool,
 }
 
 /// Poses `chain` so that its goals land on their rays, starting from `start`.
@@ -83,11 +86,16 @@ pub fn pose_limb(
         camera,
         options,
         &[],
+        None,
     )
 }
 
 /// [`pose_limb`] with the start's frames precomputed, taking the branches in `prefix` at
-/// the first two-way choices and the better candidate after them.
+/// the first two-way choices and the better candidate after them. With `root_first` given,
+/// one search in that order (to follow an earlier outcome's branches). Without it, the
+/// search runs end first and, when that stops short of a ray within the chain's reach
+/// before the iteration cap, again with the whole chain tried first and the iterations
+/// left; the better of the two is kept (with the iterations of both).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn search(
     skeleton: &Skeleton,
@@ -98,7 +106,62 @@ pub(crate) fn search(
     camera: &Camera,
     options: &SolverOptions,
     prefix: &[u8],
+    root_first: Option<bool>,
 ) -> LimbOutcome {
+    let run = |root_first, max_iterations| {
+        let options = SolverOptions {
+            max_iterations,
+            ..*options
+        };
+        search_once(
+            skeleton,
+            start,
+            world_from_joint,
+            chain,
+            goals,
+            camera,
+            &options,
+            prefix,
+            root_first,
+        )
+    };
+    if let Some(order) = root_first {
+        return run(order, options.max_iterations).0;
+    }
+    let (end_first, retry) = run(false, options.max_iterations);
+    let left = options.max_iterations.saturating_sub(end_first.iterations);
+    if !retry || left == 0 {
+        return end_first;
+    }
+    // The second order gets the iterations the first left, so that a capped search is
+    // the same search stopped early.
+    let (mut root_first, _) = run(true, left);
+    root_first.iterations += end_first.iterations;
+    if root_first.converged || root_first.error_m < end_first.error_m {
+        root_first
+    } else {
+        LimbOutcome {
+            iterations: root_first.iterations,
+            ..end_first
+        }
+    }
+}
+
+/// One search; with `root_first` its first pass tries the whole chain before the
+/// sub-chains from the end up. Also says whether another order could help: the effector
+/// missed a ray within the chain's reach.
+#[allow(clippy::too_many_arguments)]
+fn search_once(
+    skeleton: &Skeleton,
+    start: &Pose,
+    world_from_joint: &[Isometry3<f64>],
+    chain: &Chain,
+    goals: &[Goal],
+    camera: &Camera,
+    options: &SolverOptions,
+    prefix: &[u8],
+    root_first: bool,
+) -> (LimbOutcome, bool) {
     let mut limb = Limb::new(
         skeleton,
         start,
@@ -107,6 +170,7 @@ pub(crate) fn search(
         options.tolerance,
         prefix,
     );
+    limb.root_first = root_first;
     let mut staged: Vec<(usize, Ray, Goal)> = goals
         .iter()
         .filter_map(|g| {
@@ -124,13 +188,11 @@ pub(crate) fn search(
         iterations += limb.run_stage(&stages, stage, options.max_iterations);
     }
     let (depth, ray) = *stages.last().expect("the effector is a goal");
+    let within_reach = ray.distance_squared(&limb.p[0]).sqrt() <= limb.reach();
     // Via marks guide the limb; when holding them keeps the effector off its ray (a
     // sketch's proportions), the whole chain is posed for the effector alone, and kept
     // if that reaches the ray; a ray beyond the chain's reach never is.
-    if stages.len() > 1
-        && ray.distance_squared(&limb.p[depth]) >= limb.threshold2
-        && ray.distance_squared(&limb.p[0]).sqrt() <= limb.reach()
-    {
+    if stages.len() > 1 && ray.distance_squared(&limb.p[depth]) >= limb.threshold2 && within_reach {
         let staged = limb.locals.clone();
         iterations += limb.run_stage(&[(depth, ray)], 0, options.max_iterations);
         if ray.distance_squared(&limb.p[depth]) >= limb.threshold2 {
@@ -143,14 +205,17 @@ pub(crate) fn search(
         .iter()
         .map(|(d, _, g)| (camera.project(&limb.p[*d]) - g.pixel).norm())
         .fold(0.0, f64::max);
-    LimbOutcome {
-        converged: error2 < limb.threshold2,
+    let converged = error2 < limb.threshold2;
+    let outcome = LimbOutcome {
+        converged,
         local_rotations: limb.locals.to_vec(),
         iterations,
         error_m: error2.sqrt(),
         error_px,
         decisions: limb.decisions.to_vec(),
-    }
+        root_first,
+    };
+    (outcome, !converged && within_reach)
 }
 
 /// The depth-mirrored counterpart of a posed limb: its root turned so that the first goal
@@ -246,7 +311,7 @@ impl<'a> Limb<'a> {
             threshold2: (tolerance * chain.length(skeleton)).powi(2),
             prefix,
             decisions: SmallVec::new(),
-            root_first: true,
+            root_first: false,
         };
         limb.forward_from(0);
         limb
@@ -490,7 +555,7 @@ impl<'a> Limb<'a> {
     }
 
     /// Algorithm 2, PoseChainTop: sub-chains of `lo..hi` rooted ever higher, from
-    /// end.parent up; the search's first pass tries the whole chain first (`root_first`).
+    /// end.parent up (after the whole chain first when `root_first` asks for it).
     fn pass(&mut self, lo: usize, hi: usize, ray: &Ray) {
         let mut error = ray.distance_squared(&self.p[hi]);
         if std::mem::take(&mut self.root_first) && self.pose_chain(lo, hi, ray, &mut error) {

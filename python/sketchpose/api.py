@@ -6,9 +6,10 @@ Every result maps onto the request/response JSON, version 1 (``docs/request-v1.m
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -16,6 +17,9 @@ import numpy.typing as npt
 from . import _native
 from .actors.default import DEFAULT_MASS_KG, DEFAULT_STATURE_M, default_joints
 from .request import RESPONSE_VERSION, PoseRequest, parse_request
+
+if TYPE_CHECKING:
+    from .rigs import RigBinding
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -39,6 +43,7 @@ class Actor:
         self.names: list[str] = self.skeleton.names
         self.parents: list[int | None] = self.skeleton.parents
         self._index = {n: i for i, n in enumerate(self.names)}
+        self.rig: RigBinding | None = None  # set when the actor comes from a rig file
 
     @classmethod
     def default(cls, stature_m: float = DEFAULT_STATURE_M, mass_kg: float = DEFAULT_MASS_KG) -> Actor:
@@ -46,16 +51,27 @@ class Actor:
         return cls(default_joints(stature_m, mass_kg), name="default")
 
     @classmethod
-    def load(cls, source: str = "default") -> Actor:
-        """An actor by name; this version has ``"default"`` only."""
-        if source != "default":
-            err = _native.InputError(
-                f"actor: unknown actor '{source}'; this version has only 'default' "
-                "(BVH and glTF rigs are planned)"
-            )
-            err.field = "actor"
-            raise err
-        return cls.default()
+    def load(
+        cls,
+        source: str | os.PathLike[str] = "default",
+        *,
+        unit: str | None = None,
+        roles: Mapping[str, str] | str | os.PathLike[str] | None = None,
+    ) -> Actor:
+        """``"default"``, or the path of a ``.bvh``, ``.glb`` or ``.gltf`` rig (see
+        ``sketchpose.rigs``: ``unit`` overrides the detected unit, ``roles`` maps joint
+        names to roles, as a dict or a JSON file)."""
+        from .rigs import is_rig_path, load_actor
+
+        if str(source) == "default":
+            return cls.default()
+        if is_rig_path(source):
+            return load_actor(source, unit=unit, roles=roles)
+        err = _native.InputError(
+            f"actor: unknown actor '{source}'; expected 'default' or a .bvh, .glb or .gltf file"
+        )
+        err.field = "actor"
+        raise err
 
     def __len__(self) -> int:
         return len(self.names)

@@ -21,6 +21,8 @@ from .api import Actor, PoseResult, pose
 from .atomic import write_json_atomic
 from .demo import DEMO_DIR, demo_request
 from .request import PoseRequest, parse_request
+from .rigs import UNITS, frame_placement
+from .rigs.export import FORMATS, Posed, write_pose
 
 
 class _Parser(argparse.ArgumentParser):
@@ -48,9 +50,17 @@ def _marks(req: PoseRequest) -> list[dict[str, Any]]:
     return marks
 
 
-def write_outputs(result: PoseResult, req: PoseRequest, actor: Actor, out: Path, image: Path | None) -> None:
-    """Writes result.json, overlay.png and views.png into ``out``: all are rendered into a
-    scratch folder first and moved into place only when every one succeeded."""
+def write_outputs(
+    result: PoseResult,
+    req: PoseRequest,
+    actor: Actor,
+    out: Path,
+    image: Path | None,
+    formats: Sequence[str] = (),
+) -> list[Path]:
+    """Writes result.json, overlay.png, views.png and ``pose.<fmt>`` for each of
+    ``formats`` (the best solution) into ``out``: all are rendered into a scratch folder
+    first and moved into place only when every one succeeded. Returns the paths."""
     out.mkdir(parents=True, exist_ok=True)
     scratch = Path(tempfile.mkdtemp(prefix=".sketchpose-", dir=out))
     try:
@@ -73,8 +83,12 @@ def write_outputs(result: PoseResult, req: PoseRequest, actor: Actor, out: Path,
             names=actor.names,
             title="posed actor (solution 1)",
         )
-        for name in ("result.json", "overlay.png", "views.png"):
+        names = ["result.json", "overlay.png", "views.png", *(f"pose.{fmt}" for fmt in formats)]
+        for fmt in formats:
+            write_pose(actor, Posed.from_solution(best), scratch / f"pose.{fmt}", fmt)
+        for name in names:
             (scratch / name).replace(out / name)
+        return [out / name for name in names]
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
 
@@ -111,28 +125,38 @@ def _image_for(req: PoseRequest, base: Path) -> Path | None:
     return image
 
 
-def _run(req: PoseRequest, base: Path, out: Path, actor: Actor | None = None) -> None:
-    actor = actor or Actor.load(req.actor)
+def _actor_for(req: PoseRequest, base: Path) -> Actor:
+    """The request's actor; a rig file's path is relative to the request file."""
+    if req.actor == "default":
+        return Actor.default()
+    path = Path(req.actor)
+    return Actor.load(path if path.is_absolute() else base / path)
+
+
+def _run(
+    req: PoseRequest, base: Path, out: Path, actor: Actor | None = None, formats: Sequence[str] = ()
+) -> None:
+    actor = actor or _actor_for(req, base)
     image = _image_for(req, base)
     result = pose(actor, req)
-    write_outputs(result, req, actor, out, image)
+    written = write_outputs(result, req, actor, out, image, formats)
     print(_table(result))
-    print(f"wrote {out / 'result.json'}, {out / 'overlay.png'}, {out / 'views.png'}")
+    print(f"wrote {', '.join(str(p) for p in written)}")
 
 
 def _cmd_demo(args: argparse.Namespace) -> None:
     req = demo_request()
     print(f"demo: AnimatedDrawings char4 (MIT), the default actor ({args.stature:.2f} m, {args.mass:.0f} kg)")
-    _run(req, DEMO_DIR, Path(args.output), Actor.default(args.stature, args.mass))
+    _run(req, DEMO_DIR, Path(args.output), Actor.default(args.stature, args.mass), args.format)
 
 
 def _cmd_pose(args: argparse.Namespace) -> None:
     path = Path(args.request)
-    _run(_read_request(path), path.parent, Path(args.output))
+    _run(_read_request(path), path.parent, Path(args.output), formats=args.format)
 
 
 def _cmd_actor(args: argparse.Namespace) -> None:
-    actor = Actor.load(args.name)
+    actor = Actor.load(args.name, unit=args.unit, roles=args.roles)
     if args.json:
         print(json.dumps(actor.to_json(), indent=2, allow_nan=False))
         return
@@ -143,6 +167,61 @@ def _cmd_actor(args: argparse.Namespace) -> None:
         parent = "-" if j["parent"] is None else actor.names[j["parent"]]
         pos = " ".join(f"{v:7.3f}" for v in positions[i])
         print(f"{j['name']:<14} {parent:<14} {pos:>26} {j['mass_kg']:>9.2f}  {j['limit']['type']}")
+
+
+def _formats(text: str) -> list[str]:
+    formats = [f.strip().lower() for f in text.split(",") if f.strip()]
+    unknown = [f for f in formats if f not in FORMATS]
+    if unknown or not formats:
+        raise argparse.ArgumentTypeError(
+            f"unknown format '{','.join(unknown)}'; expected a list of {', '.join(FORMATS)}"
+        )
+    return list(dict.fromkeys(formats))
+
+
+def _format_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--format",
+        type=_formats,
+        default=[],
+        metavar="bvh,glb,json",
+        help="also write the best solution as pose.bvh, pose.glb and/or pose.json (default: none)",
+    )
+
+
+def _rig_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--unit", choices=list(UNITS), default=None, help="a rig file's length unit (default: detected)"
+    )
+    p.add_argument(
+        "--roles", default=None, metavar="MAPPING.json", help="joint name -> role overrides for a rig file"
+    )
+
+
+def _cmd_convert(args: argparse.Namespace) -> None:
+    out = Path(args.output)
+    fmt = out.suffix.lower().lstrip(".")
+    if fmt not in FORMATS:
+        _fail(f"output: unsupported file type '{out.suffix or out.name}'; expected .bvh, .glb or .json")
+    actor = (
+        Actor.load(Path(args.input), unit=args.unit, roles=args.roles)
+        if args.input != "default"
+        else Actor.default()
+    )
+    posed = Posed.rest(actor)
+    if args.frame is not None:
+        if actor.rig is None or actor.rig.rig.kind != "bvh":
+            _fail("--frame: only a BVH clip has frames")
+        bvh = actor.rig.rig.source
+        if not 0 <= args.frame < len(bvh.motion):
+            _fail(f"--frame: {args.frame} is outside the clip's {len(bvh.motion)} frames")
+        local, shift = frame_placement(actor.rig, *bvh.frame(args.frame))
+        positions, _ = actor.forward(local, None, shift)
+        posed = Posed(local, positions[0])
+    if not out.parent.is_dir():
+        _fail(f"output: the folder {out.parent} does not exist")
+    write_pose(actor, posed, out, fmt)
+    print(f"{actor!r} -> {out}")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -161,6 +240,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--stature", type=float, default=1.75, help="actor stature in metres (default: 1.75)")
     demo.add_argument("--mass", type=float, default=73.0, help="actor mass in kg (default: 73)")
+    _format_option(demo)
     demo.set_defaults(run=_cmd_demo)
 
     p = sub.add_parser(
@@ -171,6 +251,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("request", help="request JSON file (version 1)")
     p.add_argument("-o", "--output", required=True, help="output folder")
+    _format_option(p)
     p.set_defaults(run=_cmd_pose)
 
     a = sub.add_parser(
@@ -178,9 +259,24 @@ def build_parser() -> argparse.ArgumentParser:
         help="show an actor's joints, segments and limits",
         description="Print an actor: its joints, rest pose, segments and limits.",
     )
-    a.add_argument("name", help="actor name ('default')")
+    a.add_argument("name", help="'default' or a rig file (.bvh, .glb, .gltf)")
     a.add_argument("--json", action="store_true", help="print JSON (units: m, kg, rad)")
+    _rig_options(a)
     a.set_defaults(run=_cmd_actor)
+
+    c = sub.add_parser(
+        "convert",
+        help="convert a rig file (BVH, glTF/GLB) to BVH, GLB or a JSON pose",
+        description="Read a rig (.bvh, .glb, .gltf) and write its rest pose, or one frame of a BVH "
+        "clip, as OUT (.bvh, .glb or .json, chosen by the extension).",
+    )
+    c.add_argument("input", help="rig file (.bvh, .glb, .gltf)")
+    c.add_argument("output", help="output file (.bvh, .glb, .json)")
+    c.add_argument(
+        "--frame", type=int, default=None, help="a BVH clip's frame to write (default: the rest pose)"
+    )
+    _rig_options(c)
+    c.set_defaults(run=_cmd_convert)
     return parser
 
 

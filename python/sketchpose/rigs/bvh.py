@@ -1,0 +1,283 @@
+"""BVH (Biovision hierarchy) files: a small strict reader and a writer.
+
+A maintained parser did not fit: PyPI's ``bvh`` (2017) returns strings and checks
+nothing, and ``bvhio`` builds its own transform objects on PyGLM and does not keep the
+file's exact channel layout. This reader keeps the hierarchy, offsets, channel order and
+motion exactly as written (so a file can be written back with the same layout) and
+refuses, with the line number, anything it does not understand: truncated files, wrong
+channel counts, NaN or infinite numbers, more values than the header asks for, or counts
+too large for the file.
+
+Rotation channels compose in the order written: ``Zrotation Xrotation Yrotation`` is
+``Rz * Rx * Ry`` (intrinsic, angles in degrees). Position channels give the joint's
+position in its parent frame (they replace its ``OFFSET``), as Blender and three.js read
+them.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+from scipy.spatial.transform import Rotation
+
+from .errors import RigError
+
+__all__ = ["Bvh", "BvhJoint", "format_bvh", "parse_bvh", "read_bvh"]
+
+FloatArray = npt.NDArray[np.float64]
+
+POSITION_CHANNELS = ("Xposition", "Yposition", "Zposition")
+ROTATION_CHANNELS = ("Xrotation", "Yrotation", "Zrotation")
+MAX_JOINTS = 10_000
+
+
+@dataclass
+class BvhJoint:
+    name: str
+    parent: int | None
+    offset: FloatArray
+    channels: tuple[str, ...]
+    end_site: FloatArray | None = None
+
+    @property
+    def rotation_order(self) -> str:
+        """The rotation channels' axes in file order, e.g. ``"ZXY"`` (empty when none)."""
+        return "".join(c[0] for c in self.channels if c in ROTATION_CHANNELS)
+
+
+@dataclass
+class Bvh:
+    """A parsed file: ``motion`` has one row per frame, the channels in file order."""
+
+    joints: list[BvhJoint]
+    frame_time: float
+    motion: FloatArray
+
+    @property
+    def names(self) -> list[str]:
+        return [j.name for j in self.joints]
+
+    def channel_slices(self) -> list[slice]:
+        """Each joint's columns of ``motion``."""
+        out, start = [], 0
+        for j in self.joints:
+            out.append(slice(start, start + len(j.channels)))
+            start += len(j.channels)
+        return out
+
+    def frame(self, k: int) -> tuple[FloatArray, FloatArray]:
+        """Frame ``k`` as each joint's translation in its parent frame ``(n, 3)`` (file
+        units; the offset unless position channels replace it) and local rotation
+        ``(n, 4)`` ``[x, y, z, w]``."""
+        row = self.motion[k]
+        translations = np.array([j.offset for j in self.joints], dtype=np.float64)
+        rotations = np.tile([0.0, 0.0, 0.0, 1.0], (len(self.joints), 1))
+        for i, (j, cols) in enumerate(zip(self.joints, self.channel_slices(), strict=True)):
+            values = dict(zip(j.channels, row[cols], strict=True))
+            if any(c in values for c in POSITION_CHANNELS):
+                translations[i] = [values.get(c, j.offset[a]) for a, c in enumerate(POSITION_CHANNELS)]
+            if j.rotation_order:
+                angles = [values[f"{axis}rotation"] for axis in j.rotation_order]
+                rotations[i] = Rotation.from_euler(j.rotation_order, angles, degrees=True).as_quat()
+        return translations, rotations
+
+    def with_frame(self, translations: FloatArray, rotations: FloatArray) -> Bvh:
+        """A one-frame copy of this file posed by ``translations`` and ``rotations`` (as
+        ``frame`` returns them), written in this file's channel layout."""
+        row: list[float] = []
+        for i, j in enumerate(self.joints):
+            euler = (
+                Rotation.from_quat(rotations[i]).as_euler(j.rotation_order, degrees=True)
+                if j.rotation_order
+                else []
+            )
+            angle = dict(zip(j.rotation_order, euler, strict=True))
+            for c in j.channels:
+                row.append(
+                    float(translations[i]["XYZ".index(c[0])])
+                    if c in POSITION_CHANNELS
+                    else float(angle[c[0]])
+                )
+        return Bvh(self.joints, self.frame_time, np.array([row], dtype=np.float64))
+
+
+class _Tokens:
+    """Whitespace-separated tokens with their line numbers."""
+
+    def __init__(self, text: str, source: str) -> None:
+        self.source = source
+        self.items: list[tuple[str, int]] = [
+            (tok, n) for n, line in enumerate(text.splitlines(), 1) for tok in line.split()
+        ]
+        self.pos = 0
+
+    def fail(self, problem: str, line: int | None = None) -> RigError:
+        if line is None:
+            line = self.items[min(self.pos, len(self.items) - 1)][1] if self.items else 1
+        return RigError(f"{self.source}: line {line}: {problem}")
+
+    def next(self, what: str) -> tuple[str, int]:
+        if self.pos >= len(self.items):
+            raise self.fail(f"the file ends early; expected {what} (truncated?)")
+        item = self.items[self.pos]
+        self.pos += 1
+        return item
+
+    def expect(self, word: str) -> int:
+        tok, line = self.next(f"'{word}'")
+        if tok != word:
+            raise self.fail(f"expected '{word}', got '{tok}'", line)
+        return line
+
+    def number(self, what: str) -> float:
+        tok, line = self.next(what)
+        try:
+            value = float(tok)
+        except ValueError:
+            raise self.fail(f"{what} must be a number, got '{tok}'", line) from None
+        if not math.isfinite(value):
+            raise self.fail(f"{what} must be a finite number, got '{tok}'", line)
+        return value
+
+    def integer(self, what: str) -> int:
+        tok, line = self.next(what)
+        if not tok.isdigit():
+            raise self.fail(f"{what} must be a whole number >= 0, got '{tok}'", line)
+        return int(tok)
+
+
+def parse_bvh(text: str, source: str = "<bvh>") -> Bvh:
+    """Parses BVH text; ``RigError`` naming ``source`` and the line for anything wrong."""
+    t = _Tokens(text, source)
+    t.expect("HIERARCHY")
+    joints: list[BvhJoint] = []
+    tok, line = t.next("'ROOT'")
+    if tok != "ROOT":
+        raise t.fail(f"expected 'ROOT', got '{tok}'", line)
+    stack: list[int | None] = []  # open braces: a joint index, or None for an End Site
+    pending: tuple[str, int | None] | None = (t.next("the root's name")[0], None)
+    while True:
+        if pending is not None:
+            name, parent = pending
+            pending = None
+            t.expect("{")
+            t.expect("OFFSET")
+            offset = np.array([t.number(f"{name}: OFFSET") for _ in range(3)])
+            t.expect("CHANNELS")
+            count = t.integer(f"{name}: the channel count")
+            if count not in (0, 3, 6):
+                raise t.fail(f"{name}: {count} channels; expected 0, 3 or 6")
+            channels = tuple(t.next(f"{name}: a channel name")[0] for _ in range(count))
+            unknown = [c for c in channels if c not in POSITION_CHANNELS + ROTATION_CHANNELS]
+            if unknown or len(set(channels)) != count:
+                raise t.fail(
+                    f"{name}: bad channels {' '.join(channels)} (each of X/Y/Z position/rotation once)"
+                )
+            rotations = [c for c in channels if c in ROTATION_CHANNELS]
+            if len(rotations) not in (0, 3):
+                raise t.fail(
+                    f"{name}: unsupported feature: {len(rotations)} rotation channels (needs 0 or 3)"
+                )
+            if name in (j.name for j in joints):
+                raise t.fail(f"the joint name '{name}' is used twice")
+            if len(joints) >= MAX_JOINTS:
+                raise t.fail(f"more than {MAX_JOINTS} joints")
+            joints.append(BvhJoint(name, parent, offset, channels))
+            stack.append(len(joints) - 1)
+        tok, line = t.next("'JOINT', 'End Site' or '}'")
+        if tok == "}":
+            stack.pop()
+            if not stack:
+                break
+        elif tok == "JOINT":
+            parent = stack[-1]
+            if parent is None:
+                raise t.fail("an End Site cannot have joints", line)
+            pending = (t.next("a joint name")[0], parent)
+        elif tok == "End":
+            t.expect("Site")
+            owner = stack[-1]
+            if owner is None or joints[owner].end_site is not None:
+                raise t.fail("unsupported feature: more than one End Site on a joint, or a nested one", line)
+            t.expect("{")
+            t.expect("OFFSET")
+            joints[owner].end_site = np.array([t.number("End Site: OFFSET") for _ in range(3)])
+            t.expect("}")
+        elif tok == "ROOT":
+            raise t.fail("unsupported feature: more than one ROOT (several skeletons in one file)", line)
+        else:
+            raise t.fail(f"expected 'JOINT', 'End Site' or '}}', got '{tok}'", line)
+    t.expect("MOTION")
+    t.expect("Frames:")
+    frames = t.integer("Frames")
+    t.expect("Frame")
+    t.expect("Time:")
+    frame_time = t.number("Frame Time")
+    if frame_time <= 0:
+        raise t.fail(f"Frame Time must be > 0, got {frame_time:g}")
+    width = sum(len(j.channels) for j in joints)
+    left = len(t.items) - t.pos
+    if frames * width != left:
+        line = t.items[-1][1] if t.items else 1
+        raise t.fail(
+            f"the header asks for {frames} frames x {width} channels = {frames * width} values, "
+            f"the file has {left} (truncated, or wrong channel counts)",
+            line,
+        )
+    motion = np.empty(frames * width)
+    for k in range(frames * width):
+        motion[k] = t.number("a motion value")
+    return Bvh(joints, frame_time, motion.reshape(frames, width))
+
+
+def read_bvh(path: str | os.PathLike[str]) -> Bvh:
+    """Reads a BVH file; ``RigError`` for a file that cannot be used."""
+    p = Path(path)
+    try:
+        data = p.read_bytes()
+    except OSError as e:
+        raise RigError(f"{p}: cannot read: {e.strerror}") from None
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        raise RigError(f"{p}: not a text file (byte {e.start} is not UTF-8)") from None
+    return parse_bvh(text, str(p))
+
+
+def _num(v: float) -> str:
+    return repr(float(v)) if v != 0 else "0"
+
+
+def format_bvh(bvh: Bvh) -> str:
+    """The file's text; numbers are written exactly (shortest round-trip decimals)."""
+    lines = ["HIERARCHY"]
+    children: list[list[int]] = [[] for _ in bvh.joints]
+    for i, j in enumerate(bvh.joints):
+        if j.parent is not None:
+            children[j.parent].append(i)
+
+    # Depth-first with an explicit stack: a long chain must not hit Python's recursion limit.
+    stack: list[tuple[int, int, bool]] = [(0, 0, True)]
+    while stack:
+        i, depth, opening = stack.pop()
+        j, pad = bvh.joints[i], "\t" * depth
+        if not opening:
+            if j.end_site is not None:
+                offset = " ".join(_num(v) for v in j.end_site)
+                lines.extend([f"{pad}\tEnd Site", f"{pad}\t{{", f"{pad}\t\tOFFSET {offset}", f"{pad}\t}}"])
+            lines.append(f"{pad}}}")
+            continue
+        lines.append(f"{pad}{'ROOT' if j.parent is None else 'JOINT'} {j.name}")
+        lines.append(f"{pad}{{")
+        lines.append(f"{pad}\tOFFSET {' '.join(_num(v) for v in j.offset)}")
+        lines.append(f"{pad}\tCHANNELS {len(j.channels)} {' '.join(j.channels)}".rstrip())
+        stack.append((i, depth, False))
+        stack.extend((c, depth + 1, True) for c in reversed(children[i]))
+    lines += ["MOTION", f"Frames: {len(bvh.motion)}", f"Frame Time: {_num(bvh.frame_time)}"]
+    lines += [" ".join(_num(v) for v in row) for row in bvh.motion]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,184 @@
+"""Semantic roles for the joints of any humanoid rig.
+
+A role is what a joint is for the body (``l_elbow``), whatever the rig calls it
+(``LeftForeArm``, ``LeftElbow``, ``CC_Base_L_Forearm``, ``mixamorig:LeftForeArm``,
+``lowerarm_l``, ``LowerArm.L``). Names give the side and a body-part word; the hierarchy
+does the rest, so that Mixamo's ``LeftShoulder`` (a clavicle, above ``LeftArm``) and
+3ds Max's ``LeftShoulder`` (a shoulder, above ``LeftElbow``) both come out right:
+
+1. Strip a namespace (``mixamorig:``, anything before ``:``) and the prefixes
+   ``CC_Base_``, ``RL_``, ``Bip01_``; find the side from ``Left``/``Right`` at either end,
+   ``L``/``R`` or ``l``/``r`` before a capital or ``_``, ``.L``/``.R``, ``_l``/``_r``,
+   ``_L_``; what is left, lower case and without trailing digits, is the part word.
+2. On each side: the wrist is the highest joint named ``hand``/``wrist``; the elbow its
+   nearest ancestor named ``forearm``/``elbow``/``lowerarm``; the shoulder the elbow's
+   nearest ancestor named ``arm``/``upperarm``/``shoulder``/``shldr``. Legs alike: ankle
+   ``foot``/``ankle``, knee ``leg``/``knee``/``calf``/``shin``/``lowerleg``, hip
+   ``upleg``/``upperleg``/``thigh``/``hip``; the toe is a child of the ankle named
+   ``toe``/``toebase``. The head is the highest joint named ``head``.
+3. The chest is the lowest common ancestor of the two shoulders; the pelvis that of the
+   two hips and the chest. Joints between the pelvis and the chest are ``spine``, between
+   the chest and the head ``neck``, between the chest and a shoulder ``l_clavicle`` /
+   ``r_clavicle``.
+
+A mapping file (JSON ``{"joint name": "role", ...}``) overrides any of this: its roles
+are taken as given, and the rules fill in only the roles it leaves out.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from .errors import RigError
+
+__all__ = ["LIMB_ROLES", "ROLES", "SHARED_ROLES", "assign_roles", "read_mapping", "side_and_part"]
+
+_SIDED = ("clavicle", "shoulder", "elbow", "wrist", "hip", "knee", "ankle", "toe")
+LIMB_ROLES = tuple(f"{s}_{p}" for s in "lr" for p in _SIDED)
+ROLES = ("pelvis", "spine", "chest", "neck", "head", *LIMB_ROLES)
+SHARED_ROLES = ("spine", "neck", "l_clavicle", "r_clavicle")
+"""Roles that several consecutive joints may share (they split the role's range)."""
+
+_PARTS = {
+    "wrist": {"hand", "wrist"},
+    "elbow": {"forearm", "elbow", "lowerarm"},
+    "shoulder": {"arm", "upperarm", "shoulder", "shldr", "uparm"},
+    "ankle": {"foot", "ankle"},
+    "knee": {"leg", "knee", "calf", "shin", "lowerleg"},
+    "hip": {"upleg", "upperleg", "thigh", "hip"},
+    "toe": {"toe", "toebase", "toes"},
+}
+_PREFIXES = re.compile(r"^(?:CC_Base_|RL_|Bip0?1_?|Bip0?1\s)", re.IGNORECASE)
+_SIDE_PATTERNS = [
+    re.compile(r"^(?P<side>left|right)[_.\s]?(?P<rest>.+)$", re.IGNORECASE),
+    re.compile(r"^(?P<rest>.+?)[_.\s]?(?P<side>left|right)$", re.IGNORECASE),
+    re.compile(r"^(?P<side>[LRlr])(?:_|\.|\s)(?P<rest>.+)$"),
+    re.compile(r"^(?P<side>[LRlr])(?P<rest>[A-Z].*)$"),
+    re.compile(r"^(?P<rest>.+?)(?:_|\.|\s)(?P<side>[LRlr])$"),
+]
+
+
+def side_and_part(name: str) -> tuple[str | None, str]:
+    """``("l" | "r" | None, part word)`` for a joint name, by the rules above."""
+    base = _PREFIXES.sub("", name.rsplit(":", 1)[-1])
+    side, rest = None, base
+    for pattern in _SIDE_PATTERNS:
+        m = pattern.match(base)
+        if m:
+            side, rest = m["side"][0].lower(), m["rest"]
+            break
+    part = re.sub(r"[\d_.\s]+$", "", rest).lower()
+    if side is None and len(part) > 1 and part[0] in "lr" and part[1:] in set().union(*_PARTS.values()):
+        side, part = part[0], part[1:]  # 'lhand', 'rhand' (CMU 3ds Max)
+    return side, part
+
+
+def read_mapping(path: str | os.PathLike[str]) -> dict[str, str]:
+    """A user mapping file: a JSON object from joint name to role."""
+    p = Path(path)
+    try:
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except OSError as e:
+        raise RigError(f"{p}: cannot read the role mapping: {e.strerror}", "roles") from None
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise RigError(f"{p}: the role mapping is not valid JSON: {e}", "roles") from None
+    if not isinstance(data, dict) or not all(isinstance(v, str) for v in data.values()):
+        raise RigError(f"{p}: the role mapping must be a JSON object of joint name -> role", "roles")
+    return data
+
+
+def assign_roles(
+    names: Sequence[str], parents: Sequence[int | None], mapping: Mapping[str, str] | None = None
+) -> dict[int, str]:
+    """Joint index -> role for a hierarchy (parents first); joints with no role are absent."""
+    n = len(names)
+    mapping = dict(mapping or {})
+    index = {name: i for i, name in enumerate(names)}
+    roles: dict[int, str] = {}
+    for name, role in mapping.items():
+        if name not in index:
+            raise RigError(f"roles: the mapping names joint '{name}', which the rig does not have", "roles")
+        if role not in ROLES:
+            raise RigError(
+                f"roles: unknown role '{role}' for '{name}'; roles are {', '.join(ROLES)}", "roles"
+            )
+        roles[index[name]] = role
+    taken = set(roles.values())
+
+    def ancestors(i: int) -> list[int]:
+        out, p = [], parents[i]
+        while p is not None:
+            out.append(p)
+            p = parents[p]
+        return out
+
+    def depth(i: int) -> int:
+        return len(ancestors(i))
+
+    parts = [side_and_part(name) for name in names]
+
+    def named(side: str | None, kind: str, among: Sequence[int]) -> int | None:
+        hits = [i for i in among if parts[i][0] == side and parts[i][1] in _PARTS[kind] and i not in roles]
+        return min(hits, key=depth) if hits else None
+
+    def nearest(start: int, side: str, kind: str) -> int | None:
+        for a in ancestors(start):
+            if a not in roles and parts[a][0] == side and parts[a][1] in _PARTS[kind]:
+                return a
+        return None
+
+    def put(role: str, joint: int | None) -> int | None:
+        if joint is not None and role not in taken:
+            roles[joint] = role
+            taken.add(role)
+        return next((i for i, r in roles.items() if r == role), None)
+
+    everyone = range(n)
+    for s in "lr":
+        for end, mid, top in (("wrist", "elbow", "shoulder"), ("ankle", "knee", "hip")):
+            e = put(f"{s}_{end}", named(s, end, everyone))
+            m = put(f"{s}_{mid}", None if e is None else nearest(e, s, mid))
+            put(f"{s}_{top}", None if m is None else nearest(m, s, top))
+        ankle = next((i for i, r in roles.items() if r == f"{s}_ankle"), None)
+        if ankle is not None:
+            put(f"{s}_toe", named(s, "toe", [c for c in everyone if parents[c] == ankle]))
+    head = put("head", min((i for i in everyone if parts[i] == (None, "head")), key=depth, default=None))
+
+    def lca(a: int, b: int) -> int:
+        up = {a, *ancestors(a)}
+        return next(x for x in [b, *ancestors(b)] if x in up)
+
+    def find(role: str) -> int | None:
+        return next((i for i, r in roles.items() if r == role), None)
+
+    shoulders = [find("l_shoulder"), find("r_shoulder")]
+    chest = find("chest")
+    if chest is None and None not in shoulders:
+        chest = put("chest", lca(*shoulders))  # type: ignore[arg-type]
+    hips = [find("l_hip"), find("r_hip")]
+    pelvis = find("pelvis")
+    if pelvis is None and None not in hips:
+        tops = [*hips, *([chest] if chest is not None else [])]
+        low = tops[0]
+        for t in tops[1:]:
+            low = lca(low, t)  # type: ignore[arg-type]
+        pelvis = put("pelvis", low)
+
+    def between(top: int | None, bottom: int | None, role: str) -> None:
+        if top is None or bottom is None or role in taken:
+            return
+        path = ancestors(bottom)
+        if top not in path:
+            return
+        for j in path[: path.index(top)]:
+            roles.setdefault(j, role)
+
+    between(pelvis, chest, "spine")
+    between(chest, head, "neck")
+    for s, sh in zip("lr", shoulders, strict=True):
+        between(chest, sh, f"{s}_clavicle")
+    return roles

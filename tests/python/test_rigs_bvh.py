@@ -198,7 +198,8 @@ def test_a_posed_default_actor_round_trips(tmp_path: Path) -> None:
     assert binding is not None
     l2, shift = frame_placement(binding, *binding.rig.source.frame(0))
     p2, _ = again.forward(l2, None, shift)
-    np.testing.assert_allclose(p2, positions, atol=1e-6)
+    file_from_model = Rotation.from_quat(binding.model_from_file).inv()  # axes detected on the posed file
+    np.testing.assert_allclose(file_from_model.apply(p2), positions, atol=1e-6)
 
 
 BAD = {

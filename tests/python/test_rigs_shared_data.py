@@ -11,7 +11,7 @@ import sketchpose as sp
 from sketchpose.rigs import RigError
 
 SHARED = Path(__file__).resolve().parents[3] / "shared" / "data"
-FILES = sorted(SHARED.glob("bvh/**/*.bvh")) if SHARED.is_dir() else []
+FILES = sorted([*SHARED.glob("bvh/**/*.bvh"), *SHARED.glob("gltf/**/*.gl*")]) if SHARED.is_dir() else []
 
 
 @pytest.mark.skipif(not FILES, reason=f"{SHARED} is absent (the shared data set is not on this machine)")
@@ -26,7 +26,7 @@ def test_every_shared_rig_loads_or_says_why(path: Path) -> None:
     assert actor.rig is not None and len(actor) >= 1
     positions = actor.rest_positions()
     assert np.all(np.isfinite(positions))
-    if len(actor.rig.roles) >= 10:  # a humanoid: it stands up, about human size
-        assert 0.9 < actor.rig.stature_m < 2.5
+    if len(actor.rig.roles) >= 10:  # a humanoid: it stands up (BVH: about human size, by unit detection)
+        assert 0.9 < actor.rig.stature_m < (2.5 if actor.rig.rig.kind == "bvh" else 10.0)
         head = actor.names.index(next(n for n, r in actor.rig.roles.items() if r == "head"))
         assert positions[head, 1] > positions[0, 1]

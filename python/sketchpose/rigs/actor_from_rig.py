@@ -182,7 +182,7 @@ def rig_actor_joints(
     C = _axes(rig, roles, rest_file)
     heights = C.apply(rest_file)[:, 1]
     stature_units = float(heights.max() - heights.min())
-    unit = unit or detect_unit(stature_units)
+    unit = unit or rig.extra.get("default_unit") or detect_unit(stature_units)
     unit_m = UNITS[unit]
     stature_m = stature_units * unit_m
 

@@ -15,7 +15,10 @@ does the rest, so that Mixamo's ``LeftShoulder`` (a clavicle, above ``LeftArm``)
    nearest ancestor named ``arm``/``upperarm``/``shoulder``/``shldr``. Legs alike: ankle
    ``foot``/``ankle``, knee ``leg``/``knee``/``calf``/``shin``/``lowerleg``, hip
    ``upleg``/``upperleg``/``thigh``/``hip``; the toe is a child of the ankle named
-   ``toe``/``toebase``. The head is the highest joint named ``head``.
+   ``toe``/``toebase``. When no end joint hangs below a middle one (an IK foot parented
+   to the root, a hand made of palm bones), the highest middle joint is taken and the
+   end is its nearest descendant so named, or else its first child. The head is the
+   highest joint named ``head``.
 3. The chest is the lowest common ancestor of the two shoulders; the pelvis that of the
    two hips and the chest. Joints between the pelvis and the chest are ``spine``, between
    the chest and the head ``neck``, between the chest and a shoulder ``l_clavicle`` /
@@ -138,14 +141,33 @@ def assign_roles(
         return next((i for i, r in roles.items() if r == role), None)
 
     everyone = range(n)
+    children = [[c for c in everyone if parents[c] == j] for j in everyone]
+
+    def below(start: int, side: str, kind: str) -> int | None:
+        """The nearest descendant of ``start`` named ``kind`` (breadth first)."""
+        queue = list(children[start])
+        while queue:
+            j = queue.pop(0)
+            if j not in roles and parts[j][0] == side and parts[j][1] in _PARTS[kind]:
+                return j
+            queue.extend(children[j])
+        return None
+
     for s in "lr":
         for end, mid, top in (("wrist", "elbow", "shoulder"), ("ankle", "knee", "hip")):
-            e = put(f"{s}_{end}", named(s, end, everyone))
-            m = put(f"{s}_{mid}", None if e is None else nearest(e, s, mid))
-            put(f"{s}_{top}", None if m is None else nearest(m, s, top))
+            e = named(s, end, everyone)
+            m = None if e is None else nearest(e, s, mid)
+            if m is None:  # no end below a middle joint (IK rigs, hands without a 'hand' joint)
+                m = named(s, mid, everyone)
+                e = None if m is None else below(m, s, end) or next(iter(children[m]), None)
+            t = None if m is None else nearest(m, s, top)
+            if e is not None and m is not None:
+                put(f"{s}_{end}", e)
+            put(f"{s}_{mid}", m)
+            put(f"{s}_{top}", t)
         ankle = next((i for i, r in roles.items() if r == f"{s}_ankle"), None)
         if ankle is not None:
-            put(f"{s}_toe", named(s, "toe", [c for c in everyone if parents[c] == ankle]))
+            put(f"{s}_toe", named(s, "toe", children[ankle]))
     head = put("head", min((i for i in everyone if parts[i] == (None, "head")), key=depth, default=None))
 
     def lca(a: int, b: int) -> int:

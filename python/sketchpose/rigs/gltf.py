@@ -1,0 +1,383 @@
+"""glTF 2.0 / GLB skins: read with pygltflib, posed GLBs written back.
+
+**Reading.** The first skin's joints are the rig, in a parents-first order; a joint's
+parent is its nearest joint ancestor in the node tree. The rest pose is the nodes' own
+translation and rotation (the pose the file shows, which is the bind pose in the usual
+exports). The transform of the nodes above the skeleton (an armature's rotation and
+uniform scale) is folded into the root, and glTF's unit, the metre, is kept unless
+``unit`` says otherwise. Unnamed joints are called ``node<i>``. Refused, with the
+feature named: no skin, a non-uniform or scaled joint, a node graph with cycles or shared
+children, joints joined through non-joint nodes that move them.
+
+**Writing.** An actor read from a GLB is written as that file with the pose set as the
+joints' node rotations (and the root joint's translation) and a one-frame animation
+clip ``sketchpose`` holding the same values, so viewers that play the first clip show
+it too. Any other actor is written as a GLB of capsule bones: one skinned mesh, each
+capsule bound rigidly to its joint.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pygltflib
+from scipy.spatial.transform import Rotation
+
+from .errors import RigError
+from .rig import FloatArray, Rig
+
+if TYPE_CHECKING:
+    from ..api import Actor
+    from .export import Posed
+
+__all__ = ["export_glb", "read_gltf_rig"]
+
+_SCALE_TOL = 1e-4
+
+
+def _trs(node: Any, where: str) -> tuple[FloatArray, Rotation, FloatArray]:
+    """A node's translation, rotation and scale (a matrix is decomposed)."""
+    if node.matrix is not None and any(
+        abs(a - b) > 1e-12 for a, b in zip(node.matrix, np.eye(4).ravel(order="F"), strict=True)
+    ):
+        m = np.array(node.matrix, dtype=np.float64).reshape(4, 4, order="F")
+        if not np.all(np.isfinite(m)) or np.linalg.det(m[:3, :3]) <= 0:
+            raise RigError(f"{where}: unsupported feature: a matrix that is not a rotation and scale")
+        scale = np.linalg.norm(m[:3, :3], axis=0)
+        return m[:3, 3].copy(), Rotation.from_matrix(m[:3, :3] / scale), scale
+    t = np.array(node.translation if node.translation is not None else [0.0, 0.0, 0.0], dtype=np.float64)
+    q = np.array(node.rotation if node.rotation is not None else [0.0, 0.0, 0.0, 1.0], dtype=np.float64)
+    s = np.array(node.scale if node.scale is not None else [1.0, 1.0, 1.0], dtype=np.float64)
+    if (
+        not (np.all(np.isfinite(t)) and np.all(np.isfinite(q)) and np.all(np.isfinite(s)))
+        or np.linalg.norm(q) < 1e-9
+    ):
+        raise RigError(f"{where}: a transform with non-finite numbers or a zero rotation")
+    return t, Rotation.from_quat(q), s
+
+
+def _load(path: Path) -> pygltflib.GLTF2:
+    try:
+        gltf = pygltflib.GLTF2().load(str(path))
+    except OSError as e:
+        raise RigError(f"{path}: cannot read: {e.strerror or e}") from None
+    except Exception as e:  # pygltflib raises whatever its parser meets (json, struct, dataclass errors)
+        raise RigError(
+            f"{path}: not a valid glTF file ({type(e).__name__}: {str(e).splitlines()[0][:120]})"
+        ) from None
+    if gltf is None:
+        raise RigError(f"{path}: not a valid glTF file")
+    return gltf
+
+
+def read_gltf_rig(path: str | os.PathLike[str], skin: int = 0) -> Rig:
+    """The rig of a ``.glb`` or ``.gltf`` file's skin."""
+    p = Path(path)
+    gltf = _load(p)
+    nodes = gltf.nodes or []
+    if not gltf.skins:
+        raise RigError(f"{p}: unsupported feature: the file has no skin (no skeleton to pose)")
+    if not 0 <= skin < len(gltf.skins):
+        raise RigError(f"{p}: there is no skin {skin}")
+    joints = list(gltf.skins[skin].joints or [])
+    if not joints or any(not isinstance(j, int) or not 0 <= j < len(nodes) for j in joints):
+        raise RigError(f"{p}: skin {skin} lists no joints or a node that does not exist")
+    parent_of: dict[int, int] = {}
+    for i, node in enumerate(nodes):
+        for c in node.children or []:
+            if not isinstance(c, int) or not 0 <= c < len(nodes):
+                raise RigError(f"{p}: node {i} has a child {c!r} that does not exist")
+            if c in parent_of or c == i:
+                raise RigError(
+                    f"{p}: unsupported feature: node {c} has two parents (the node graph is not a tree)"
+                )
+            parent_of[c] = i
+    for start in range(len(nodes)):  # a cycle never reaches a root
+        seen, k = set(), start
+        while k in parent_of:
+            if k in seen:
+                raise RigError(f"{p}: the node graph has a cycle through node {k}")
+            seen.add(k)
+            k = parent_of[k]
+
+    joint_set = set(joints)
+
+    def joint_parent(j: int) -> int | None:
+        between, k = [], parent_of.get(j)
+        while k is not None and k not in joint_set:
+            between.append(k)
+            k = parent_of.get(k)
+        if k is None:
+            return None  # the nodes above the skeleton are folded into its root
+        for b in between:
+            t, r, s = _trs(nodes[b], f"{p}: node {b}")
+            if np.linalg.norm(t) > 1e-9 or r.magnitude() > 1e-9 or np.abs(s - 1).max() > _SCALE_TOL:
+                raise RigError(
+                    f"{p}: unsupported feature: node {b} moves joint {j} but is not a joint of the skin"
+                )
+        return k
+
+    parents = {j: joint_parent(j) for j in joints}
+    roots = [j for j in joints if parents[j] is None]
+    if len(roots) != 1:
+        raise RigError(
+            f"{p}: unsupported feature: the skin has {len(roots)} root joints (one skeleton tree is needed)"
+        )
+
+    order: list[int] = []
+    stack = roots[:]
+    while stack:  # depth first, children in the file's order
+        j = stack.pop()
+        order.append(j)
+        stack.extend(reversed([c for c in joints if parents[c] == j]))
+    index = {j: i for i, j in enumerate(order)}
+
+    # Everything above the root joint, folded into it.
+    above = Rotation.identity()
+    above_t, above_s = np.zeros(3), 1.0
+    k = parent_of.get(roots[0])
+    chain = []
+    while k is not None:
+        chain.append(k)
+        k = parent_of.get(k)
+    for k in reversed(chain):
+        t, r, s = _trs(nodes[k], f"{p}: node {k}")
+        if np.abs(s - s[0]).max() > _SCALE_TOL * abs(s[0]) or s[0] <= 0:
+            raise RigError(f"{p}: unsupported feature: non-uniform scale on node {k} above the skeleton")
+        above_t = above_t + above_s * above.apply(t)
+        above, above_s = above * r, above_s * float(s[0])
+
+    names, offsets, rests, tips = [], [], [], []
+    used: set[str] = set()
+    for j in order:
+        t, r, s = _trs(nodes[j], f"{p}: joint node {j}")
+        if np.abs(s - 1).max() > 1e-3:
+            raise RigError(f"{p}: unsupported feature: joint node {j} is scaled ({s.round(4).tolist()})")
+        name = nodes[j].name or f"node{j}"
+        if name in used:
+            name = f"{name}#{j}"
+        used.add(name)
+        names.append(name)
+        if parents[j] is None:
+            offsets.append(above_t + above_s * above.apply(t))
+            rests.append((above * r).as_quat())
+        else:
+            offsets.append(above_s * t)
+            rests.append(r.as_quat())
+        # A leaf joint's tip: a child node that is not a joint and carries no mesh ("Head_end").
+        ends = [c for c in nodes[j].children or [] if c not in joint_set and nodes[c].mesh is None]
+        tip = None
+        if not any(parents[c] == j for c in joints) and ends:
+            tip = above_s * _trs(nodes[ends[0]], f"{p}: node {ends[0]}")[0]
+        tips.append(tip)
+    return Rig(
+        name=p.stem,
+        kind="gltf",
+        names=names,
+        parents=[None if parents[j] is None else index[parents[j]] for j in order],
+        offsets=np.array(offsets, dtype=np.float64),
+        rest_rotations=np.array(rests, dtype=np.float64),
+        tips=tips,
+        source=gltf,
+        path=str(p),
+        extra={"nodes": order, "above": (above_t, above.as_quat(), above_s), "default_unit": "m"},
+    )
+
+
+def _append(gltf: pygltflib.GLTF2, blob: bytearray, data: bytes, **accessor: Any) -> int:
+    """Appends ``data`` as a new buffer view and accessor; returns the accessor index."""
+    while len(blob) % 4:
+        blob.append(0)
+    gltf.bufferViews.append(pygltflib.BufferView(buffer=0, byteOffset=len(blob), byteLength=len(data)))
+    blob.extend(data)
+    gltf.accessors.append(pygltflib.Accessor(bufferView=len(gltf.bufferViews) - 1, **accessor))
+    return len(gltf.accessors) - 1
+
+
+def _floats(values: FloatArray) -> bytes:
+    return np.ascontiguousarray(values, dtype="<f4").tobytes()
+
+
+def _add_clip(gltf: pygltflib.GLTF2, blob: bytearray, channels: list[tuple[int, str, FloatArray]]) -> None:
+    """A one-frame animation ``sketchpose``: (node, "rotation" | "translation", value)."""
+    time = _append(
+        gltf,
+        blob,
+        _floats(np.zeros(1)),
+        componentType=pygltflib.FLOAT,
+        count=1,
+        type="SCALAR",
+        min=[0.0],
+        max=[0.0],
+    )
+    animation = pygltflib.Animation(name="sketchpose", samplers=[], channels=[])
+    for node, path, value in channels:
+        kind = "VEC4" if path == "rotation" else "VEC3"
+        out = _append(gltf, blob, _floats(value), componentType=pygltflib.FLOAT, count=1, type=kind)
+        animation.samplers.append(pygltflib.AnimationSampler(input=time, output=out, interpolation="LINEAR"))
+        target = pygltflib.AnimationChannelTarget(node=node, path=path)
+        animation.channels.append(
+            pygltflib.AnimationChannel(sampler=len(animation.samplers) - 1, target=target)
+        )
+    gltf.animations = [animation, *(gltf.animations or [])]
+
+
+def _save(gltf: pygltflib.GLTF2, blob: bytearray) -> bytes:
+    gltf.buffers[0].byteLength = len(blob)
+    gltf.buffers[0].uri = None
+    gltf.set_binary_blob(bytes(blob))
+    return b"".join(gltf.save_to_bytes())
+
+
+def _posed_copy(actor: Actor, pose: Posed) -> bytes:
+    binding = actor.rig
+    assert binding is not None
+    rig = binding.rig
+    gltf = copy.deepcopy(rig.source)
+    if gltf.buffers and gltf.buffers[0].uri:
+        raise RigError(
+            f"{rig.path}: unsupported feature: writing a glTF whose buffer is an external file; use a .glb"
+        )
+    blob = bytearray(gltf.binary_blob() or b"")
+    if not gltf.buffers:
+        gltf.buffers = [pygltflib.Buffer(byteLength=0)]
+    file_from_model = Rotation.from_quat(binding.model_from_file).inv()
+    above_t, above_q, above_s = rig.extra["above"]
+    above = Rotation.from_quat(above_q)
+    channels: list[tuple[int, str, FloatArray]] = []
+    for i, j in enumerate(binding.joints):
+        node_index = rig.extra["nodes"][j]
+        node = gltf.nodes[node_index]
+        q = Rotation.from_quat(pose.local_rotations[i])
+        if i == 0:  # back into the armature's frame
+            q = above.inv() * file_from_model * q
+            position = file_from_model.apply(pose.root_position) / binding.unit_m
+            t = above.inv().apply(position - above_t) / above_s
+            node.translation = t.tolist()
+            channels.append((node_index, "translation", t))
+        node.rotation = q.as_quat().tolist()
+        node.matrix = None
+        channels.append((node_index, "rotation", q.as_quat()))
+    _add_clip(gltf, blob, channels)
+    return _save(gltf, blob)
+
+
+def _capsule(
+    a: FloatArray, b: FloatArray, radius: float, sides: int = 8, rings: int = 3
+) -> tuple[FloatArray, list[int]]:
+    """Vertices and triangle indices of a capsule from ``a`` to ``b``."""
+    axis = b - a
+    length = float(np.linalg.norm(axis))
+    z = axis / length if length > 1e-9 else np.array([0.0, 1.0, 0.0])
+    x = np.cross(z, [1.0, 0, 0] if abs(z[0]) < 0.9 else [0, 1.0, 0])
+    x /= np.linalg.norm(x)
+    y = np.cross(z, x)
+    rows = []  # (centre, ring radius) from the bottom pole to the top pole
+    for k in range(rings + 1):
+        phi = -math.pi / 2 + k * (math.pi / 2) / rings
+        rows.append((a + z * radius * math.sin(phi), radius * math.cos(phi)))
+    for k in range(rings + 1):
+        phi = k * (math.pi / 2) / rings
+        rows.append((b + z * radius * math.sin(phi), radius * math.cos(phi)))
+    verts = [
+        c + r * (math.cos(t) * x + math.sin(t) * y)
+        for c, r in rows
+        for t in np.linspace(0, 2 * math.pi, sides, endpoint=False)
+    ]
+    tris = []
+    for k in range(len(rows) - 1):
+        for s in range(sides):
+            i0, i1 = k * sides + s, k * sides + (s + 1) % sides
+            j0, j1 = i0 + sides, i1 + sides
+            tris += [i0, j0, i1, i1, j0, j1]
+    return np.array(verts), tris
+
+
+def _capsule_glb(actor: Actor, pose: Posed) -> bytes:
+    positions, world = actor.forward()
+    n = len(actor)
+    stature = float(np.ptp(positions[:, 1])) or 1.0
+    verts, tris, joints = [], [], []
+    for i, p in enumerate(actor.parents):
+        if p is None:
+            continue
+        v, t = _capsule(positions[p], positions[i], 0.025 * stature)
+        tris += [k + sum(len(x) for x in verts) for k in t]
+        verts.append(v)
+        joints += [p] * len(v)
+    vertices = np.vstack(verts) if verts else np.zeros((0, 3))
+    gltf = pygltflib.GLTF2(asset=pygltflib.Asset(generator="sketchpose"), scene=0)
+    gltf.buffers = [pygltflib.Buffer(byteLength=0)]
+    gltf.bufferViews, gltf.accessors = [], []
+    blob = bytearray()
+    bounds = {"min": vertices.min(0).tolist(), "max": vertices.max(0).tolist()} if len(vertices) else {}
+    pos = _append(
+        gltf,
+        blob,
+        _floats(vertices),
+        componentType=pygltflib.FLOAT,
+        count=len(vertices),
+        type="VEC3",
+        **bounds,
+    )
+    idx = _append(
+        gltf,
+        blob,
+        np.array(tris, "<u4").tobytes(),
+        componentType=pygltflib.UNSIGNED_INT,
+        count=len(tris),
+        type="SCALAR",
+    )
+    jnt = np.zeros((len(vertices), 4), "<u2")
+    jnt[:, 0] = joints
+    wgt = np.zeros((len(vertices), 4))
+    wgt[:, 0] = 1.0
+    jacc = _append(
+        gltf, blob, jnt.tobytes(), componentType=pygltflib.UNSIGNED_SHORT, count=len(vertices), type="VEC4"
+    )
+    wacc = _append(gltf, blob, _floats(wgt), componentType=pygltflib.FLOAT, count=len(vertices), type="VEC4")
+    inverse_bind = []
+    for i in range(n):
+        m = np.eye(4)
+        m[:3, :3] = Rotation.from_quat(world[i]).as_matrix()
+        m[:3, 3] = positions[i]
+        inverse_bind.append(np.linalg.inv(m).ravel(order="F"))
+    ibm = _append(
+        gltf, blob, _floats(np.array(inverse_bind)), componentType=pygltflib.FLOAT, count=n, type="MAT4"
+    )
+    attributes = pygltflib.Attributes(POSITION=pos, JOINTS_0=jacc, WEIGHTS_0=wacc)
+    gltf.meshes = [
+        pygltflib.Mesh(name="bones", primitives=[pygltflib.Primitive(attributes=attributes, indices=idx)])
+    ]
+    gltf.nodes = []
+    for i, j in enumerate(actor.joints):
+        children = [c for c, p in enumerate(actor.parents) if p == i]
+        q = pose.local_rotations[i]
+        t = pose.root_position if i == 0 else np.asarray(j["offset"])
+        gltf.nodes.append(
+            pygltflib.Node(
+                name=j["name"],
+                children=children,
+                translation=list(map(float, t)),
+                rotation=list(map(float, q)),
+            )
+        )
+    gltf.nodes.append(pygltflib.Node(name=f"{actor.name} bones", mesh=0, skin=0))
+    gltf.skins = [pygltflib.Skin(name=actor.name, joints=list(range(n)), skeleton=0, inverseBindMatrices=ibm)]
+    gltf.scenes = [pygltflib.Scene(nodes=[0, n])]
+    channels = [(0, "translation", np.asarray(pose.root_position))]
+    channels += [(i, "rotation", np.asarray(pose.local_rotations[i])) for i in range(n)]
+    _add_clip(gltf, blob, channels)
+    return _save(gltf, blob)
+
+
+def export_glb(actor: Actor, pose: Posed) -> bytes:
+    """The pose as GLB bytes: the rig's own file when it came from a GLB, else capsule bones."""
+    if actor.rig is not None and actor.rig.rig.kind == "gltf":
+        return _posed_copy(actor, pose)
+    return _capsule_glb(actor, pose)

@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 OUT ?= out
 
 .DEFAULT_GOAL := help
-.PHONY: help install demo test test-rust test-python lint format bench clean
+.PHONY: help install demo test test-rust test-python lint format bench clean eval-mocap
 
 help: ## List the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F ':.*## ' '{printf "  make %-12s %s\n", $$1, $$2}'
@@ -47,6 +47,13 @@ format: ## Format Rust and Python
 bench: install ## Criterion benchmarks and the Python API benchmark
 	cargo bench -p sketchpose-core --bench posing
 	$(PY) -m pytest -q tests/benchmarks --benchmark-enable
+
+MOCAP ?= ../shared/data/bvh
+eval-mocap: install ## Real-motion evaluation over $(MOCAP) (skipped when absent); writes $(OUT)/eval-mocap
+	@if [ -d $(MOCAP) ]; then \
+		$(VENV)/bin/sketchpose eval mocap $(MOCAP) --frames 30 --noise-px 0,2,5 \
+			--marks torso+ends,torso+ends+via,all -o $(OUT)/eval-mocap; \
+	else echo "eval-mocap: skipped: $(MOCAP) is absent (the shared motion-capture clips are not on this machine)"; fi
 
 clean: ## Remove build outputs and the virtual environment
 	cargo clean

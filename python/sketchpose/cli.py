@@ -232,6 +232,55 @@ def _cmd_convert(args: argparse.Namespace) -> None:
     print(f"{actor!r} -> {out}")
 
 
+def _list_of(kind: type, allowed: Sequence[str] | None = None) -> Any:
+    def parse(text: str) -> list[Any]:
+        items = [t.strip() for t in text.split(",") if t.strip()]
+        try:
+            values = [kind(t) for t in items]
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"'{text}' is not a comma-separated list of numbers") from None
+        bad = [
+            v for v in values if (allowed is not None and v not in allowed) or (kind is float and not v >= 0)
+        ]
+        if bad or not values:
+            expected = f"one or more of {', '.join(allowed)}" if allowed else "numbers >= 0"
+            raise argparse.ArgumentTypeError(f"'{text}': expected {expected}, comma-separated")
+        return list(dict.fromkeys(values))
+
+    return parse
+
+
+def _cmd_eval_mocap(args: argparse.Namespace) -> None:
+    from .evaluate import MocapConfig, run_mocap
+    from .evaluate.report import summary_table, write_report
+
+    clips: list[Path] = []
+    for item in args.clips:
+        path = Path(item)
+        clips.extend(sorted(path.rglob("*.bvh")) if path.is_dir() else [path])
+    if not clips:
+        _fail("clips: no .bvh files given or found (is the data folder there?)")
+    if args.frames < 1:
+        _fail(f"--frames: must be >= 1, got {args.frames}")
+    if not 1 <= args.k <= 32:
+        _fail(f"-k: must be between 1 and 32, got {args.k}")
+    config = MocapConfig(
+        frames=args.frames,
+        noise_px=tuple(args.noise_px),
+        marks=tuple(args.marks),
+        camera=args.camera,
+        seed=args.seed,
+        k=args.k,
+    )
+    run = run_mocap(clips, config, progress=lambda line: print(line, file=sys.stderr, flush=True))
+    if not run.clips:
+        _fail("clips: none of the clips could be evaluated (see the messages above)")
+    command = "sketchpose eval mocap " + " ".join(sys.argv[3:] if len(sys.argv) > 3 else [])
+    written = write_report(run, Path(args.output), command.strip())
+    print(summary_table(run))
+    print(f"wrote {', '.join(str(p) for p in written)}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sketchpose", description="Pose a 3D character from marks on a 2D picture.")
     parser.add_argument("--version", action="version", version=f"sketchpose {__version__}")
@@ -285,6 +334,37 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _rig_options(c)
     c.set_defaults(run=_cmd_convert)
+
+    from .evaluate import MARK_SETS
+    from .evaluate.mocap import CAMERAS
+
+    e = sub.add_parser("eval", help="evaluations against ground truth", description="Evaluations.")
+    esub = e.add_subparsers(dest="evaluation", required=True, parser_class=_Parser)
+    m = esub.add_parser(
+        "mocap",
+        help="pose frames of real motion-capture clips from random views and compare with the truth",
+        description="For sampled frames of BVH clips: project the true joints through random cameras, "
+        "add mark noise, pose the clip's own skeleton and report PA-MPJPE (first solution and best "
+        "of k), end-effector reprojection, work and time, per clip and overall.",
+    )
+    m.add_argument("clips", nargs="+", help="BVH clips, or folders searched for *.bvh")
+    m.add_argument("--frames", type=int, default=20, help="frames per clip, spread evenly (default: 20)")
+    m.add_argument(
+        "--noise-px", type=_list_of(float), default=[2.0], help="mark noise in px, e.g. 0,2,5 (default: 2)"
+    )
+    m.add_argument(
+        "--marks",
+        type=_list_of(str, MARK_SETS),
+        default=["torso+ends+via"],
+        help=f"mark sets, comma-separated: {', '.join(MARK_SETS)} (default: torso+ends+via)",
+    )
+    m.add_argument(
+        "--camera", choices=CAMERAS, default="weak-perspective", help="camera model (default: weak)"
+    )
+    m.add_argument("--seed", type=int, default=0, help="random seed of the views and the noise (default: 0)")
+    m.add_argument("-k", type=int, default=4, help="solutions per frame; 'best of k' (default: 4)")
+    m.add_argument("-o", "--output", required=True, help="output folder: report.md, results.csv, plots")
+    m.set_defaults(run=_cmd_eval_mocap)
     return parser
 
 

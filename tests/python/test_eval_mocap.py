@@ -1,0 +1,147 @@
+"""The real-motion evaluation: its metric, its pipeline on poses with known answers, its CLI."""
+
+from __future__ import annotations
+
+import csv
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
+
+import sketchpose as sp
+from sketchpose.evaluate import MocapConfig, pa_mpjpe, procrustes, run_mocap
+from sketchpose.rigs.bvh import format_bvh
+from sketchpose.rigs.export import Posed, _actor_frame, bvh_of_actor
+
+ROOT = Path(__file__).resolve().parents[2]
+CLIP = ROOT / "testdata" / "rigs" / "cmu_jumping_jacks_excerpt_30fps.bvh"
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.integers(0, 2**32 - 1))
+def test_procrustes_undoes_any_similarity(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    y = rng.normal(size=(17, 3))
+    x = 0.3 + 2.5 * Rotation.random(random_state=seed).apply(y) + rng.normal(size=3)
+    assert pa_mpjpe(x, y) < 1e-9
+    # With noise, the alignment can only do better than centring alone.
+    noisy = x + rng.normal(scale=0.1, size=x.shape)
+    centred = np.linalg.norm((noisy - noisy.mean(0)) / 2.5 - (y - y.mean(0)), axis=1).mean()
+    assert pa_mpjpe(noisy, y) <= centred + 1e-12
+
+
+def test_procrustes_on_a_hand_computed_case() -> None:
+    # A unit square against the same square turned 90 deg, doubled and moved: aligned exactly.
+    y = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], dtype=float)
+    x = 2 * y[:, [1, 0, 2]] * [-1, 1, 1] + [5, 5, 5]
+    np.testing.assert_allclose(procrustes(x, y), y, atol=1e-12)
+    # Three points on a line, the last one stretched: centred, x = (-4/3, -1/3, 5/3) against
+    # y = (-1, 0, 1); the best scale is x.y / x.x = 9/14, leaving errors 1/7, 3/14, 1/14: mean 1/7.
+    line = np.array([[-1.0, 0, 0], [0, 0, 0], [1, 0, 0]])
+    assert pa_mpjpe(line * [[1], [1], [2]], line) == pytest.approx(1 / 7)
+
+
+def _clip_of_default(tmp_path: Path, bend: bool) -> Path:
+    """A BVH clip of the default actor: frame 0 its rest pose, frame 1 (when ``bend``) the
+    elbows and knees bent inside their limits."""
+    actor = sp.Actor.default()
+    frames = [Posed.rest(actor)]
+    if bend:
+        local = np.array([j["rest_rotation"] for j in actor.joints])
+        for name in ("LeftForeArm", "RightForeArm", "LeftLeg", "RightLeg"):
+            limit = actor.joints[actor.names.index(name)]["limit"]
+            local[actor.names.index(name)] = Rotation.from_rotvec(0.8 * np.asarray(limit["axis"])).as_quat()
+        frames.append(Posed(local, frames[0].root_position))
+    bvh = bvh_of_actor(actor)
+    rows = [bvh.with_frame(*_actor_frame(actor, f)).motion[0] for f in frames]
+    bvh.motion = np.array(rows)
+    path = tmp_path / "default_clip.bvh"
+    path.write_text(format_bvh(bvh))
+    return path
+
+
+def test_the_rest_pose_is_recovered_exactly(tmp_path: Path) -> None:
+    clip = _clip_of_default(tmp_path, bend=False)
+    run = run_mocap([clip], MocapConfig(frames=1, noise_px=(0.0,), marks=("torso+ends+via", "torso+ends")))
+    assert run.clips == ["default_clip"] and len(run.samples) == 2
+    for s in run.samples:
+        assert not s.error
+        assert s.pa_mpjpe_top1_mm < 0.5 and s.reprojection_px < 0.05, s
+
+
+@pytest.mark.parametrize("camera", ["weak-perspective", "perspective"])
+def test_bent_limbs_are_reached_and_the_best_of_k_is_no_worse(tmp_path: Path, camera: str) -> None:
+    clip = _clip_of_default(tmp_path, bend=True)
+    config = MocapConfig(frames=2, noise_px=(0.0, 3.0), marks=("torso+ends+via",), camera=camera, k=4)
+    run = run_mocap([clip], config)
+    bent = [s for s in run.samples if s.frame == 1]
+    assert len(bent) == 2 and not any(s.error for s in bent)
+    exact = next(s for s in bent if s.noise_px == 0.0)
+    assert exact.reprojection_px < 1.0  # every effector reaches its mark
+    if camera == "weak-perspective":  # the true configuration is among the top 4 here
+        assert exact.pa_mpjpe_best_mm < 15.0
+    # (In the perspective view a leg configuration 0.3 px off with less work outranks the exact
+    # one, and the top 4 body solutions all use it: fit within 1 px counts as equal.)
+    for s in bent:
+        assert s.pa_mpjpe_best_mm <= s.pa_mpjpe_top1_mm and 1 <= s.best_rank <= s.solutions <= 4
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "sketchpose", *args], capture_output=True, text=True, timeout=300
+    )
+
+
+def test_eval_mocap_writes_its_report(tmp_path: Path) -> None:
+    out = tmp_path / "eval"
+    r = run_cli(
+        "eval",
+        "mocap",
+        str(CLIP),
+        "--frames",
+        "3",
+        "--noise-px",
+        "0,2",
+        "--marks",
+        "torso+ends,all",
+        "-o",
+        str(out),
+    )
+    assert r.returncode == 0, r.stderr
+    assert "cmu_jumping_jacks_excerpt_30fps: 3 frames" in r.stderr
+    assert {p.name for p in out.iterdir()} == {
+        "report.md",
+        "results.csv",
+        "error_vs_noise.png",
+        "top1_vs_best.png",
+    }
+    rows = list(csv.DictReader((out / "results.csv").open()))
+    assert len(rows) == 3 * 2 * 2
+    report = (out / "report.md").read_text()
+    assert "## Against the goals" in report and "| torso+ends | 2 | 3 |" in report
+
+
+@pytest.mark.parametrize(
+    ("args", "words"),
+    [
+        (["--marks", "hands"], "expected one or more of"),
+        (["--noise-px", "-1"], "numbers >= 0"),
+        (["--frames", "0"], "--frames"),
+    ],
+)
+def test_eval_mocap_bad_arguments(tmp_path: Path, args: list[str], words: str) -> None:
+    r = run_cli("eval", "mocap", str(CLIP), *args, "-o", str(tmp_path / "x"))
+    assert r.returncode == 2 and words in r.stderr and r.stderr.count("\n") == 1, r.stderr
+    assert not (tmp_path / "x").exists()
+
+
+def test_eval_mocap_without_clips(tmp_path: Path) -> None:
+    r = run_cli("eval", "mocap", str(tmp_path), "-o", str(tmp_path / "x"))
+    assert r.returncode == 2 and "no .bvh files" in r.stderr
+    r = run_cli("eval", "mocap", str(tmp_path / "missing.bvh"), "-o", str(tmp_path / "x"))
+    assert r.returncode == 2 and "none of the clips" in r.stderr

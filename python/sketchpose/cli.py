@@ -271,6 +271,7 @@ def _cmd_eval_mocap(args: argparse.Namespace) -> None:
         camera=args.camera,
         seed=args.seed,
         k=args.k,
+        rigid_torso=args.rigid_torso,
     )
     run = run_mocap(clips, config, progress=lambda line: print(line, file=sys.stderr, flush=True))
     if not run.clips:
@@ -363,6 +364,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     m.add_argument("--seed", type=int, default=0, help="random seed of the views and the noise (default: 0)")
     m.add_argument("-k", type=int, default=4, help="solutions per frame; 'best of k' (default: 4)")
+    m.add_argument(
+        "--rigid-torso",
+        action="store_true",
+        help="put the truth's spine, neck and clavicles at rest (isolates the limbs from torso bending)",
+    )
     m.add_argument("-o", "--output", required=True, help="output folder: report.md, results.csv, plots")
     m.set_defaults(run=_cmd_eval_mocap)
     return parser

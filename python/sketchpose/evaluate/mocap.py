@@ -66,6 +66,10 @@ class MocapConfig:
     camera: str = "weak-perspective"
     seed: int = 0
     k: int = 4
+    rigid_torso: bool = False
+    """Put the truth's torso joints (spine, chest, neck, clavicles) at rest, so that only the
+    limbs move: separates the limb search from the torso bending that the rigid-torso
+    orientation cannot follow."""
 
 
 @dataclass(frozen=True)
@@ -258,11 +262,15 @@ def run_mocap(
             continue
         run.clips.append(name)
         evaluated = sorted({actor.names.index(roles[r]) for r in _EVALUATED if r in roles})
+        torso = [i for i, j in enumerate(actor.joints) if j["torso"] and j["parent"] is not None]
         frames = sample_frames(len(bvh.motion), config.frames, binding.rig.extra.get("rest") == "frame 0")
         progress(f"[{c + 1}/{len(paths)}] {name}: {len(frames)} frames, stature {binding.stature_m:.2f} m")
         for frame in frames:
             rng = np.random.default_rng([config.seed, c, frame])
             local, shift = frame_placement(binding, *bvh.frame(frame))
+            if config.rigid_torso:
+                for i in torso:
+                    local[i] = actor.joints[i]["rest_rotation"]
             truth, _ = actor.forward(local, None, shift)
             world, pixels = _view(truth, rng, config.camera)
             unit_noise = rng.standard_normal(pixels.shape)

@@ -116,7 +116,7 @@ def _plots(run: MocapRun, scratch: Path) -> None:
     k = run.config.k
     fig = Figure(figsize=(6.4, 4.2), dpi=100)
     ax = fig.add_subplot()
-    for marks in run.config.marks:
+    for colour, marks in enumerate(run.config.marks):
         for key, style, what in (
             ("pa_mpjpe_top1_mm", "-o", "first"),
             ("pa_mpjpe_best_mm", "--s", f"best of {k}"),
@@ -129,7 +129,7 @@ def _plots(run: MocapRun, scratch: Path) -> None:
                 )
                 for n in noise
             ]
-            ax.plot(noise, ys, style, label=f"{marks}: {what}")
+            ax.plot(noise, ys, style, color=f"C{colour}", label=f"{marks}: {what}")
     ax.set_xlabel("mark noise (px, per coordinate, 1000 px image)")
     ax.set_ylabel("PA-MPJPE (mm, mean)")
     ax.set_title(f"Error against noise ({len(run.clips)} clips, {run.config.camera})")
@@ -158,6 +158,9 @@ def _plots(run: MocapRun, scratch: Path) -> None:
         fig.savefig(tmp, format="png")
 
 
+_RIGID = ", the truth's torso held at rest (--rigid-torso)"
+
+
 def _markdown(run: MocapRun, command: str) -> str:
     c = run.config
     parts = [
@@ -166,7 +169,8 @@ def _markdown(run: MocapRun, command: str) -> str:
         f"Command: `{command}`",
         "",
         f"{len(run.clips)} clips, up to {c.frames} frames each, camera {c.camera}, seed {c.seed}, "
-        f"top k = {c.k}. Each frame is seen from a random view (yaw uniform, pitch within +-15 deg, "
+        f"top k = {c.k}{_RIGID if c.rigid_torso else ''}. "
+        "Each frame is seen from a random view (yaw uniform, pitch within +-15 deg, "
         "roll within +-5 deg) in a 1000 x 1000 image, the figure filling 80 % of it; the noise is "
         "Gaussian per coordinate. PA-MPJPE is over 17 joints (pelvis, spine, chest, neck, head, "
         "shoulders, elbows, wrists, hips, knees, ankles), in the clip's units as detected "

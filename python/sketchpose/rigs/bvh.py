@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -91,11 +92,13 @@ class Bvh:
         ``frame`` returns them), written in this file's channel layout."""
         row: list[float] = []
         for i, j in enumerate(self.joints):
-            euler = (
-                Rotation.from_quat(rotations[i]).as_euler(j.rotation_order, degrees=True)
-                if j.rotation_order
-                else []
-            )
+            with warnings.catch_warnings():  # at gimbal lock the angles still give the rotation
+                warnings.simplefilter("ignore", UserWarning)
+                euler = (
+                    Rotation.from_quat(rotations[i]).as_euler(j.rotation_order, degrees=True)
+                    if j.rotation_order
+                    else []
+                )
             angle = dict(zip(j.rotation_order, euler, strict=True))
             for c in j.channels:
                 row.append(

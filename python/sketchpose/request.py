@@ -354,8 +354,9 @@ def _version_problem(value: Any) -> str:
 class PoseRequest(BaseModel):
     """A request to orient and pose an actor to match a picture (version 1).
 
-    Fields: ``version`` (must be 1), ``actor`` (``"default"`` or a path/name the caller
-    resolves), ``image`` (:class:`Image`), ``camera`` (:class:`Camera`), ``orient``
+    Fields: ``version`` (must be 1), ``actor`` (``"default"`` or the path of a ``.bvh``,
+    ``.glb`` or ``.gltf`` rig; the CLI reads it relative to the request file), ``image``
+    (:class:`Image`), ``camera`` (:class:`Camera`), ``orient``
     (at least five :class:`Mark` on rigid torso joints, distinct), ``targets``
     (:class:`Target` list, distinct joints), ``solutions`` (1..32, how many alternatives
     to return) and ``method`` (``"posechain"``). Every mark must lie inside the image.

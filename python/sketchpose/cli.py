@@ -328,7 +328,7 @@ def build_parser() -> argparse.ArgumentParser:
         description="Read a rig (.bvh, .glb, .gltf) and write its rest pose, or one frame of a BVH "
         "clip, as OUT (.bvh, .glb or .json, chosen by the extension).",
     )
-    c.add_argument("input", help="rig file (.bvh, .glb, .gltf)")
+    c.add_argument("input", help="rig file (.bvh, .glb, .gltf), or 'default'")
     c.add_argument("output", help="output file (.bvh, .glb, .json)")
     c.add_argument(
         "--frame", type=int, default=None, help="a BVH clip's frame to write (default: the rest pose)"

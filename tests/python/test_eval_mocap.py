@@ -16,7 +16,7 @@ from scipy.spatial.transform import Rotation
 import sketchpose as sp
 from sketchpose.evaluate import MocapConfig, pa_mpjpe, procrustes, run_mocap
 from sketchpose.rigs.bvh import format_bvh
-from sketchpose.rigs.export import Posed, _actor_frame, bvh_of_actor
+from sketchpose.rigs.export import Posed, actor_bvh_frame, bvh_of_actor
 
 ROOT = Path(__file__).resolve().parents[2]
 CLIP = ROOT / "testdata" / "rigs" / "cmu_jumping_jacks_excerpt_30fps.bvh"
@@ -58,7 +58,7 @@ def _clip_of_default(tmp_path: Path, bend: bool) -> Path:
             local[actor.names.index(name)] = Rotation.from_rotvec(0.8 * np.asarray(limit["axis"])).as_quat()
         frames.append(Posed(local, frames[0].root_position))
     bvh = bvh_of_actor(actor)
-    rows = [bvh.with_frame(*_actor_frame(actor, f)).motion[0] for f in frames]
+    rows = [bvh.with_frame(*actor_bvh_frame(actor, f)).motion[0] for f in frames]
     bvh.motion = np.array(rows)
     path = tmp_path / "default_clip.bvh"
     path.write_text(format_bvh(bvh))
@@ -120,7 +120,7 @@ def test_eval_mocap_writes_its_report(tmp_path: Path) -> None:
         "error_vs_noise.png",
         "top1_vs_best.png",
     }
-    rows = list(csv.DictReader((out / "results.csv").open()))
+    rows = list(csv.DictReader((out / "results.csv").read_text().splitlines()))
     assert len(rows) == 3 * 2 * 2
     report = (out / "report.md").read_text()
     assert "## Against the goals" in report and "| torso+ends | 2 | 3 |" in report

@@ -77,6 +77,23 @@ def test_a_posed_glb_reads_back_as_the_same_pose(robot: sp.Actor, tmp_path: Path
     np.testing.assert_allclose(value, gltf.nodes[channel.target.node].rotation, atol=1e-6)
 
 
+def test_a_gltf_with_an_embedded_buffer_is_read_and_written(robot: sp.Actor, tmp_path: Path) -> None:
+    gltf = pygltflib.GLTF2().load(str(ROBOT))
+    gltf.convert_buffers(pygltflib.BufferFormat.DATAURI)
+    path = tmp_path / "robot.gltf"
+    gltf.save(str(path))
+    text = sp.Actor.load(path)
+    assert text.names == robot.names
+    np.testing.assert_allclose(text.rest_positions(), robot.rest_positions(), atol=1e-12)
+    posed, positions = _random_pose(text, 4)
+    out = tmp_path / "posed.glb"
+    out.write_bytes(export_glb(text, posed))
+    again = sp.Actor.load(out)
+    np.testing.assert_allclose(
+        _in_file_axes(again, again.rest_positions()), _in_file_axes(text, positions), atol=1e-5
+    )
+
+
 @pytest.mark.parametrize("source", ["default", "bvh"])
 def test_capsule_glb_reads_back_as_the_same_pose(source: str, tmp_path: Path) -> None:
     actor = sp.Actor.default() if source == "default" else sp.Actor.load(CLIP)

@@ -27,7 +27,15 @@ from .rig import FloatArray
 if TYPE_CHECKING:
     from ..api import Actor, Solution
 
-__all__ = ["FORMATS", "Posed", "bvh_of_actor", "export_bvh", "export_pose_json", "write_pose"]
+__all__ = [
+    "FORMATS",
+    "Posed",
+    "actor_bvh_frame",
+    "bvh_of_actor",
+    "export_bvh",
+    "export_pose_json",
+    "write_pose",
+]
 
 FORMATS = ("bvh", "glb", "json")
 _BVH_CM = 0.01  # metres per unit of the BVH written for an actor without a rig file
@@ -101,7 +109,7 @@ def bvh_of_actor(actor: Actor, tips: dict[str, FloatArray] | None = None) -> Bvh
     return Bvh(joints, 1.0 / 30.0, np.zeros((0, sum(len(j.channels) for j in joints))))
 
 
-def _actor_frame(actor: Actor, pose: Posed) -> tuple[FloatArray, FloatArray]:
+def actor_bvh_frame(actor: Actor, pose: Posed) -> tuple[FloatArray, FloatArray]:
     """``pose`` in the frames of ``bvh_of_actor``: ``local' = rest_p * local * rest_j^-1``
     with ``rest`` the joints' world rest rotations."""
     _, world_rest = actor.forward()
@@ -122,7 +130,7 @@ def export_bvh(actor: Actor, pose: Posed) -> str:
         bvh: Bvh = actor.rig.rig.source
         return format_bvh(bvh.with_frame(*_rig_pose(actor, pose)))
     bvh = bvh_of_actor(actor, _default_tips(actor))
-    return format_bvh(bvh.with_frame(*_actor_frame(actor, pose)))
+    return format_bvh(bvh.with_frame(*actor_bvh_frame(actor, pose)))
 
 
 def _default_tips(actor: Actor) -> dict[str, FloatArray] | None:

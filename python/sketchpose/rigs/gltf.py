@@ -239,10 +239,13 @@ def _posed_copy(actor: Actor, pose: Posed) -> bytes:
     assert binding is not None
     rig = binding.rig
     gltf = copy.deepcopy(rig.source)
-    if gltf.buffers and gltf.buffers[0].uri:
-        raise RigError(
-            f"{rig.path}: unsupported feature: writing a glTF whose buffer is an external file; use a .glb"
-        )
+    if len(gltf.buffers or []) > 1:
+        raise RigError(f"{rig.path}: unsupported feature: writing a glTF with {len(gltf.buffers)} buffers")
+    if gltf.buffers and gltf.buffers[0].uri:  # a .gltf: its buffer (data URI or .bin file) into the GLB
+        try:
+            gltf.convert_buffers(pygltflib.BufferFormat.BINARYBLOB)
+        except Exception as e:  # pygltflib raises what reading the buffer meets
+            raise RigError(f"{rig.path}: cannot read its buffer '{gltf.buffers[0].uri[:60]}': {e}") from None
     blob = bytearray(gltf.binary_blob() or b"")
     if not gltf.buffers:
         gltf.buffers = [pygltflib.Buffer(byteLength=0)]

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pygltflib
+from scipy.spatial.transform import Rotation
 
 import sketchpose as sp
 from sketchpose.rigs.bvh import read_bvh
@@ -112,3 +113,19 @@ def test_pose_a_bvh_actor_from_a_relative_path_and_write_every_format(tmp_path: 
     assert pygltflib.GLTF2().load(str(out / "pose.glb")).animations[0].name == "sketchpose"
     r = run("pose", "request.json", "-o", str(out), "--format", "fbx", cwd=tmp_path)
     assert r.returncode == 2 and "unknown format 'fbx'" in r.stderr
+
+
+def test_demo_writes_the_default_actor_as_glb_and_json(tmp_path: Path) -> None:
+    out = tmp_path / "demo"
+    r = run("demo", "-o", str(out), "--format", "glb,json")
+    assert r.returncode == 0, r.stderr
+    result = json.loads((out / "result.json").read_text())
+    best = result["solutions"][0]["joints"]
+    capsules = sp.Actor.load(out / "pose.glb")  # the capsule bones, in the pose of solution 1
+    assert capsules.names == sp.Actor.default().names and capsules.rig is not None
+    # In the file's axes (reading it back turns the posed figure to face +Z again).
+    in_file = Rotation.from_quat(capsules.rig.model_from_file).inv().apply(capsules.rest_positions())
+    for i, name in enumerate(capsules.names):
+        np.testing.assert_allclose(in_file[i], best[name]["position"], atol=1e-5, err_msg=name)
+    pose = json.loads((out / "pose.json").read_text())
+    assert pose["Hips"]["rotation"] == best["Hips"]["world_rotation"]

@@ -268,7 +268,7 @@ def format_bvh(bvh: Bvh) -> str:
     stack: list[tuple[int, int, bool]] = [(0, 0, True)]
     while stack:
         i, depth, opening = stack.pop()
-        j, pad = bvh.joints[i], "\t" * depth
+        j, pad = bvh.joints[i], "\t" * min(depth, 32)  # a deep chain must not grow the file quadratically
         if not opening:
             if j.end_site is not None:
                 offset = " ".join(_num(v) for v in j.end_site)

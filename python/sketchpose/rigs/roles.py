@@ -141,7 +141,10 @@ def assign_roles(
         return next((i for i, r in roles.items() if r == role), None)
 
     everyone = range(n)
-    children = [[c for c in everyone if parents[c] == j] for j in everyone]
+    children: list[list[int]] = [[] for _ in everyone]
+    for c in everyone:
+        if parents[c] is not None:
+            children[parents[c]].append(c)  # type: ignore[index]
 
     def below(start: int, side: str, kind: str) -> int | None:
         """The nearest descendant of ``start`` named ``kind`` (breadth first)."""

@@ -21,6 +21,7 @@ from __future__ import annotations
 import copy
 import math
 import os
+import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -63,7 +64,9 @@ def _trs(node: Any, where: str) -> tuple[FloatArray, Rotation, FloatArray]:
 
 def _load(path: Path) -> pygltflib.GLTF2:
     try:
-        gltf = pygltflib.GLTF2().load(str(path))
+        with warnings.catch_warnings():  # its notes on odd chunks would break the one-line error
+            warnings.simplefilter("ignore")
+            gltf = pygltflib.GLTF2().load(str(path))
     except OSError as e:
         raise RigError(f"{path}: cannot read: {e.strerror or e}") from None
     except Exception as e:  # pygltflib raises whatever its parser meets (json, struct, dataclass errors)

@@ -360,7 +360,10 @@ def build_parser() -> argparse.ArgumentParser:
         help=f"mark sets, comma-separated: {', '.join(MARK_SETS)} (default: torso+ends+via)",
     )
     m.add_argument(
-        "--camera", choices=CAMERAS, default="weak-perspective", help="camera model (default: weak)"
+        "--camera",
+        choices=CAMERAS,
+        default="weak-perspective",
+        help="camera model (default: weak-perspective)",
     )
     m.add_argument("--seed", type=int, default=0, help="random seed of the views and the noise (default: 0)")
     m.add_argument("-k", type=int, default=4, help="solutions per frame; 'best of k' (default: 4)")

@@ -21,6 +21,8 @@ from .api import Actor, PoseResult, pose
 from .atomic import write_json_atomic
 from .demo import DEMO_DIR, demo_request
 from .request import PoseRequest, parse_request
+from .rigs import UNITS, frame_placement
+from .rigs.export import FORMATS, Posed, write_pose
 
 
 class _Parser(argparse.ArgumentParser):
@@ -48,9 +50,17 @@ def _marks(req: PoseRequest) -> list[dict[str, Any]]:
     return marks
 
 
-def write_outputs(result: PoseResult, req: PoseRequest, actor: Actor, out: Path, image: Path | None) -> None:
-    """Writes result.json, overlay.png and views.png into ``out``: all are rendered into a
-    scratch folder first and moved into place only when every one succeeded."""
+def write_outputs(
+    result: PoseResult,
+    req: PoseRequest,
+    actor: Actor,
+    out: Path,
+    image: Path | None,
+    formats: Sequence[str] = (),
+) -> list[Path]:
+    """Writes result.json, overlay.png, views.png and ``pose.<fmt>`` for each of
+    ``formats`` (the best solution) into ``out``: all are rendered into a scratch folder
+    first and moved into place only when every one succeeded. Returns the paths."""
     out.mkdir(parents=True, exist_ok=True)
     scratch = Path(tempfile.mkdtemp(prefix=".sketchpose-", dir=out))
     try:
@@ -73,8 +83,12 @@ def write_outputs(result: PoseResult, req: PoseRequest, actor: Actor, out: Path,
             names=actor.names,
             title="posed actor (solution 1)",
         )
-        for name in ("result.json", "overlay.png", "views.png"):
+        names = ["result.json", "overlay.png", "views.png", *(f"pose.{fmt}" for fmt in formats)]
+        for fmt in formats:
+            write_pose(actor, Posed.from_solution(best), scratch / f"pose.{fmt}", fmt)
+        for name in names:
             (scratch / name).replace(out / name)
+        return [out / name for name in names]
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
 
@@ -111,33 +125,51 @@ def _image_for(req: PoseRequest, base: Path) -> Path | None:
     return image
 
 
-def _run(req: PoseRequest, base: Path, out: Path, actor: Actor | None = None) -> None:
-    actor = actor or Actor.load(req.actor)
+def _actor_for(req: PoseRequest, base: Path) -> Actor:
+    """The request's actor; a rig file's path is relative to the request file."""
+    if req.actor == "default":
+        return Actor.default()
+    path = Path(req.actor)
+    return Actor.load(path if path.is_absolute() else base / path)
+
+
+def _run(
+    req: PoseRequest, base: Path, out: Path, actor: Actor | None = None, formats: Sequence[str] = ()
+) -> None:
+    actor = actor or _actor_for(req, base)
     image = _image_for(req, base)
     result = pose(actor, req)
-    write_outputs(result, req, actor, out, image)
+    written = write_outputs(result, req, actor, out, image, formats)
     print(_table(result))
-    print(f"wrote {out / 'result.json'}, {out / 'overlay.png'}, {out / 'views.png'}")
+    print(f"wrote {', '.join(str(p) for p in written)}")
 
 
 def _cmd_demo(args: argparse.Namespace) -> None:
     req = demo_request()
     print(f"demo: AnimatedDrawings char4 (MIT), the default actor ({args.stature:.2f} m, {args.mass:.0f} kg)")
-    _run(req, DEMO_DIR, Path(args.output), Actor.default(args.stature, args.mass))
+    _run(req, DEMO_DIR, Path(args.output), Actor.default(args.stature, args.mass), args.format)
 
 
 def _cmd_pose(args: argparse.Namespace) -> None:
     path = Path(args.request)
-    _run(_read_request(path), path.parent, Path(args.output))
+    _run(_read_request(path), path.parent, Path(args.output), formats=args.format)
 
 
 def _cmd_actor(args: argparse.Namespace) -> None:
-    actor = Actor.load(args.name)
+    actor = Actor.load(args.name, unit=args.unit, roles=args.roles)
     if args.json:
         print(json.dumps(actor.to_json(), indent=2, allow_nan=False))
         return
     positions = actor.rest_positions()
     print(f"{actor!r}")
+    if actor.rig is not None:
+        b = actor.rig
+        print(
+            f"rig: {b.rig.kind}, {len(b.rig)} joints ({len(actor)} in the actor), unit {b.unit} "
+            f"(stature {b.stature_m:.2f} m), rest pose: {b.rig.extra.get('rest', 'the nodes as stored')}, "
+            f"{len(b.roles)} roles"
+            + ("" if b.roles else " (none recognised: name them with --roles MAPPING.json)")
+        )
     print(f"{'joint':<14} {'parent':<14} {'rest position (m)':>26} {'mass (kg)':>9}  limit")
     for i, j in enumerate(actor.joints):
         parent = "-" if j["parent"] is None else actor.names[j["parent"]]
@@ -203,6 +235,111 @@ def _add_bench(sub: Any) -> None:
         p.set_defaults(run=_cmd_bench)
 
 
+def _formats(text: str) -> list[str]:
+    formats = [f.strip().lower() for f in text.split(",") if f.strip()]
+    unknown = [f for f in formats if f not in FORMATS]
+    if unknown or not formats:
+        raise argparse.ArgumentTypeError(
+            f"unknown format '{','.join(unknown)}'; expected a list of {', '.join(FORMATS)}"
+        )
+    return list(dict.fromkeys(formats))
+
+
+def _format_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--format",
+        type=_formats,
+        default=[],
+        metavar="bvh,glb,json",
+        help="also write the best solution as pose.bvh, pose.glb and/or pose.json (default: none)",
+    )
+
+
+def _rig_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--unit", choices=list(UNITS), default=None, help="a rig file's length unit (default: detected)"
+    )
+    p.add_argument(
+        "--roles", default=None, metavar="MAPPING.json", help="joint name -> role overrides for a rig file"
+    )
+
+
+def _cmd_convert(args: argparse.Namespace) -> None:
+    out = Path(args.output)
+    fmt = out.suffix.lower().lstrip(".")
+    if fmt not in FORMATS:
+        _fail(f"output: unsupported file type '{out.suffix or out.name}'; expected .bvh, .glb or .json")
+    actor = (
+        Actor.load(Path(args.input), unit=args.unit, roles=args.roles)
+        if args.input != "default"
+        else Actor.default()
+    )
+    posed = Posed.rest(actor)
+    if args.frame is not None:
+        if actor.rig is None or actor.rig.rig.kind != "bvh":
+            _fail("--frame: only a BVH clip has frames")
+        bvh = actor.rig.rig.source
+        if not 0 <= args.frame < len(bvh.motion):
+            _fail(f"--frame: {args.frame} is outside the clip's {len(bvh.motion)} frames")
+        local, shift = frame_placement(actor.rig, *bvh.frame(args.frame))
+        positions, _ = actor.forward(local, None, shift)
+        posed = Posed(local, positions[0])
+    if not out.parent.is_dir():
+        _fail(f"output: the folder {out.parent} does not exist")
+    write_pose(actor, posed, out, fmt)
+    print(f"{actor!r} -> {out}")
+
+
+def _list_of(kind: type, allowed: Sequence[str] | None = None) -> Any:
+    def parse(text: str) -> list[Any]:
+        items = [t.strip() for t in text.split(",") if t.strip()]
+        try:
+            values = [kind(t) for t in items]
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"'{text}' is not a comma-separated list of numbers") from None
+        bad = [
+            v for v in values if (allowed is not None and v not in allowed) or (kind is float and not v >= 0)
+        ]
+        if bad or not values:
+            expected = f"one or more of {', '.join(allowed)}" if allowed else "numbers >= 0"
+            raise argparse.ArgumentTypeError(f"'{text}': expected {expected}, comma-separated")
+        return list(dict.fromkeys(values))
+
+    return parse
+
+
+def _cmd_eval_mocap(args: argparse.Namespace) -> None:
+    from .evaluate import MocapConfig, run_mocap
+    from .evaluate.report import summary_table, write_report
+
+    clips: list[Path] = []
+    for item in args.clips:
+        path = Path(item)
+        clips.extend(sorted(path.rglob("*.bvh")) if path.is_dir() else [path])
+    if not clips:
+        _fail("clips: no .bvh files given or found (is the data folder there?)")
+    if args.frames < 1:
+        _fail(f"--frames: must be >= 1, got {args.frames}")
+    if not 1 <= args.k <= 32:
+        _fail(f"-k: must be between 1 and 32, got {args.k}")
+    config = MocapConfig(
+        frames=args.frames,
+        noise_px=tuple(args.noise_px),
+        marks=tuple(args.marks),
+        camera=args.camera,
+        seed=args.seed,
+        k=args.k,
+        rigid_torso=args.rigid_torso,
+    )
+    run = run_mocap(clips, config, progress=lambda line: print(line, file=sys.stderr, flush=True))
+    if not run.clips:
+        _fail("clips: none of the clips could be evaluated (see the messages above)")
+    command = "sketchpose eval mocap " + " ".join(sys.argv[3:] if len(sys.argv) > 3 else [])
+    written = write_report(run, Path(args.output), command.strip())
+    print(summary_table(run))
+    print(f"wrote {', '.join(str(p) for p in written)}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sketchpose", description="Pose a 3D character from marks on a 2D picture.")
     parser.add_argument("--version", action="version", version=f"sketchpose {__version__}")
@@ -219,6 +356,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--stature", type=float, default=1.75, help="actor stature in metres (default: 1.75)")
     demo.add_argument("--mass", type=float, default=73.0, help="actor mass in kg (default: 73)")
+    _format_option(demo)
     demo.set_defaults(run=_cmd_demo)
 
     p = sub.add_parser(
@@ -229,6 +367,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("request", help="request JSON file (version 1)")
     p.add_argument("-o", "--output", required=True, help="output folder")
+    _format_option(p)
     p.set_defaults(run=_cmd_pose)
 
     a = sub.add_parser(
@@ -236,10 +375,64 @@ def build_parser() -> argparse.ArgumentParser:
         help="show an actor's joints, segments and limits",
         description="Print an actor: its joints, rest pose, segments and limits.",
     )
-    a.add_argument("name", help="actor name ('default')")
+    a.add_argument("name", help="'default' or a rig file (.bvh, .glb, .gltf)")
     a.add_argument("--json", action="store_true", help="print JSON (units: m, kg, rad)")
+    _rig_options(a)
     a.set_defaults(run=_cmd_actor)
     _add_bench(sub)
+
+    c = sub.add_parser(
+        "convert",
+        help="convert a rig file (BVH, glTF/GLB) to BVH, GLB or a JSON pose",
+        description="Read a rig (.bvh, .glb, .gltf) and write its rest pose, or one frame of a BVH "
+        "clip, as OUT (.bvh, .glb or .json, chosen by the extension).",
+    )
+    c.add_argument("input", help="rig file (.bvh, .glb, .gltf), or 'default'")
+    c.add_argument("output", help="output file (.bvh, .glb, .json)")
+    c.add_argument(
+        "--frame", type=int, default=None, help="a BVH clip's frame to write (default: the rest pose)"
+    )
+    _rig_options(c)
+    c.set_defaults(run=_cmd_convert)
+
+    from .evaluate import MARK_SETS
+    from .evaluate.mocap import CAMERAS
+
+    e = sub.add_parser("eval", help="evaluations against ground truth", description="Evaluations.")
+    esub = e.add_subparsers(dest="evaluation", required=True, parser_class=_Parser)
+    m = esub.add_parser(
+        "mocap",
+        help="pose frames of real motion-capture clips from random views and compare with the truth",
+        description="For sampled frames of BVH clips: project the true joints through random cameras, "
+        "add mark noise, pose the clip's own skeleton and report PA-MPJPE (first solution and best "
+        "of k), end-effector reprojection, work and time, per clip and overall.",
+    )
+    m.add_argument("clips", nargs="+", help="BVH clips, or folders searched for *.bvh")
+    m.add_argument("--frames", type=int, default=20, help="frames per clip, spread evenly (default: 20)")
+    m.add_argument(
+        "--noise-px", type=_list_of(float), default=[2.0], help="mark noise in px, e.g. 0,2,5 (default: 2)"
+    )
+    m.add_argument(
+        "--marks",
+        type=_list_of(str, MARK_SETS),
+        default=["torso+ends+via"],
+        help=f"mark sets, comma-separated: {', '.join(MARK_SETS)} (default: torso+ends+via)",
+    )
+    m.add_argument(
+        "--camera",
+        choices=CAMERAS,
+        default="weak-perspective",
+        help="camera model (default: weak-perspective)",
+    )
+    m.add_argument("--seed", type=int, default=0, help="random seed of the views and the noise (default: 0)")
+    m.add_argument("-k", type=int, default=4, help="solutions per frame; 'best of k' (default: 4)")
+    m.add_argument(
+        "--rigid-torso",
+        action="store_true",
+        help="put the truth's spine, neck and clavicles at rest (isolates the limbs from torso bending)",
+    )
+    m.add_argument("-o", "--output", required=True, help="output folder: report.md, results.csv, plots")
+    m.set_defaults(run=_cmd_eval_mocap)
     return parser
 
 

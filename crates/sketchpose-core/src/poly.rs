@@ -42,18 +42,41 @@ pub(crate) fn sign_changes(p: &[f64], lo: f64, hi: f64) -> Roots {
         }
         return roots;
     }
-    let dp: SmallVec<[f64; 4]> = (1..=degree).map(|i| i as f64 * p[i]).collect();
+    roots.extend(isolated(p, lo, hi, |_| true));
+    roots
+}
+
+/// [`sign_changes`] where `p` rises: where `p'` is the derivative of a function, its
+/// minima. Only those roots are refined.
+pub(crate) fn rising_roots(p: &[f64], lo: f64, hi: f64) -> Roots {
+    let degree = p.iter().rposition(|&c| c != 0.0).unwrap_or(0);
+    if degree <= 2 {
+        let mut roots = sign_changes(p, lo, hi);
+        roots.retain(|r| r.1);
+        return roots;
+    }
+    isolated(&p[..=degree], lo, hi, |rising| rising).collect()
+}
+
+/// The sign changes of `p` (degree 3 or 4, leading coefficient non-zero) in `[lo, hi]`
+/// that `wanted` accepts by direction, each isolated between consecutive roots of `p'`.
+fn isolated<'a>(
+    p: &'a [f64],
+    lo: f64,
+    hi: f64,
+    wanted: impl Fn(bool) -> bool + 'a,
+) -> impl Iterator<Item = (f64, bool)> + 'a {
+    let dp: SmallVec<[f64; 4]> = (1..p.len()).map(|i| i as f64 * p[i]).collect();
     let mut ends: SmallVec<[f64; 6]> = SmallVec::from_slice(&[lo]);
     ends.extend(sign_changes(&dp, lo, hi).iter().map(|r| r.0));
     ends.push(hi);
-    for w in ends.windows(2) {
-        let (a, b) = (w[0], w[1]);
+    (1..ends.len()).filter_map(move |i| {
+        let (a, b) = (ends[i - 1], ends[i]);
         let (pa, pb) = (eval(p, a), eval(p, b));
-        if (pa < 0.0) != (pb < 0.0) && pa != 0.0 && pb != 0.0 {
-            roots.push((monotone_root(p, &dp, a, b, pb > 0.0), pb > 0.0));
-        }
-    }
-    roots
+        let rising = pb > 0.0;
+        ((pa < 0.0) != (pb < 0.0) && pa != 0.0 && pb != 0.0 && wanted(rising))
+            .then(|| (monotone_root(p, &dp, a, b, rising), rising))
+    })
 }
 
 /// The root of `p` in `[a, b]`, where `p` is monotone and changes sign (`rising` when it
@@ -120,6 +143,17 @@ mod tests {
                 prop_assert_eq!(f.1, (scale > 0.0) == above);
             }
         }
+    }
+
+    #[test]
+    fn rising_roots_are_the_sign_changes_from_minus_to_plus() {
+        // (x - 1)(x - 2)(x - 3)(x - 4) = x^4 - 10x^3 + 35x^2 - 50x + 24 rises through 2 and 4.
+        let p = [24.0, -50.0, 35.0, -10.0, 1.0];
+        let found: Vec<f64> = rising_roots(&p, -10.0, 10.0).iter().map(|r| r.0).collect();
+        assert_eq!(found.len(), 2);
+        assert!((found[0] - 2.0).abs() < 1e-12 && (found[1] - 4.0).abs() < 1e-12);
+        let all: Vec<f64> = sign_changes(&p, -10.0, 10.0).iter().map(|r| r.0).collect();
+        assert_eq!(all.len(), 4);
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! one-axis joint (a hinge, or the swivel about a placed via mark).
 
 use crate::camera::Ray;
-use crate::poly::sign_changes;
+use crate::poly::rising_roots;
 use nalgebra::{Point3, Unit, Vector3};
 use smallvec::SmallVec;
 
@@ -84,10 +84,7 @@ pub(crate) fn nearest_angles(
     ];
     // Cauchy's bound holds every root.
     let bound = 1.0 + quartic[..4].iter().fold(0.0f64, |m, c| m.max(c.abs())) / quartic[4].abs();
-    for (z, rising) in sign_changes(&quartic, -bound, bound) {
-        if !rising {
-            continue;
-        }
+    for (z, _) in rising_roots(&quartic, -bound, bound) {
         let w = 1.0 + z * z;
         let (co, si) = ((1.0 - z * z) / w, 2.0 * z / w);
         let value = k0 + l1 * co + l2 * si + l3 * (co * co - si * si) + l4 * 2.0 * co * si;

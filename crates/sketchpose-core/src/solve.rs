@@ -14,6 +14,7 @@ use crate::solutions::{
 /// A cost larger than any work, so that combinations fitting worse rank last.
 const WORSE_FIT_J: f64 = 1e9;
 use nalgebra::{Point3, Vector2, Vector3};
+use rayon::prelude::*;
 use std::time::Instant;
 
 /// The posing method. The baselines of paper §5 (`docs/methods.md`) pose each limb with one
@@ -147,8 +148,9 @@ pub fn solve(skeleton: &Skeleton, request: &Request) -> Result<Response, Error> 
     let start = skeleton.rest_pose(orientation.world_from_model);
 
     let count = request.solutions.max(1);
+    // Limbs are independent: their alternatives are searched in parallel.
     let results: Vec<LimbResult> = limbs
-        .into_iter()
+        .into_par_iter()
         .zip(firsts)
         .map(|((target, chain, goals), first)| LimbResult {
             target,
@@ -262,37 +264,40 @@ fn choose_orientation(
     let score = |o: &Orientation| {
         let start = skeleton.rest_pose(o.world_from_model);
         let start_frames = skeleton.forward(&start);
-        let (mut error2, mut work) = (o.rms_px.powi(2) * n, 0.0);
-        let mut firsts = Vec::with_capacity(limbs.len());
-        for (_, chain, goals) in limbs {
-            let clock = Instant::now();
-            let limb = request.method.pose_limb(
-                skeleton,
-                &start,
-                chain,
-                goals,
-                &o.camera,
-                &request.solver,
-            );
-            let time_us = clock.elapsed().as_secs_f64() * 1e6;
-            error2 += limb.error_px.powi(2);
-            let carried = skeleton.subtree(chain.joints[0]);
-            work += limb_work(
-                skeleton,
-                &start,
-                &start_frames,
-                &carried,
-                chain,
-                &limb.local_rotations,
-            )
-            .work_j;
-            firsts.push((limb, time_us));
-        }
+        let posed: Vec<(LimbOutcome, f64, f64)> = limbs
+            .par_iter()
+            .map(|(_, chain, goals)| {
+                let clock = Instant::now();
+                let limb = request.method.pose_limb(
+                    skeleton,
+                    &start,
+                    chain,
+                    goals,
+                    &o.camera,
+                    &request.solver,
+                );
+                let time_us = clock.elapsed().as_secs_f64() * 1e6;
+                let carried = skeleton.subtree(chain.joints[0]);
+                let work = limb_work(
+                    skeleton,
+                    &start,
+                    &start_frames,
+                    &carried,
+                    chain,
+                    &limb.local_rotations,
+                )
+                .work_j;
+                (limb, time_us, work)
+            })
+            .collect();
+        let error2 = o.rms_px.powi(2) * n + posed.iter().map(|l| l.0.error_px.powi(2)).sum::<f64>();
+        let work: f64 = posed.iter().map(|l| l.2).sum();
+        let firsts: Vec<(LimbOutcome, f64)> = posed.into_iter().map(|(l, t, _)| (l, t)).collect();
         let upright = (o.world_from_model.rotation * Vector3::y()).y;
         ((error2, work, upright), firsts)
     };
     let mut plausible: Vec<_> = candidates
-        .iter()
+        .par_iter()
         .enumerate()
         .filter(|(_, o)| o.rms_px <= best_rms * 1.5 + 1.0)
         .map(|(i, o)| {

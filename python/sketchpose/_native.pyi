@@ -74,4 +74,5 @@ def solve(
     method: str = "posechain",
     max_iterations: int = 100,
     tolerance: float = 0.001,
+    view: int = 0,
 ) -> dict[str, Any]: ...

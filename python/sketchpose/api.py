@@ -26,6 +26,12 @@ def _unknown_joint(field: str, name: str, names: Sequence[str]) -> _native.Unkno
     return err
 
 
+def _input_error(field: str, message: str) -> _native.InputError:
+    err = _native.InputError(message)
+    err.field = field
+    return err
+
+
 class Actor:
     """A posable skeleton: joint names, hierarchy, rest pose, segments and limits.
 
@@ -282,14 +288,21 @@ def _marks(actor: Actor, marks: Sequence[Any], field: str) -> list[tuple[int, fl
     ]
 
 
-def pose(actor: Actor, request: PoseRequest | Mapping[str, Any] | str | bytes) -> PoseResult:
+def pose(
+    actor: Actor, request: PoseRequest | Mapping[str, Any] | str | bytes, *, view: int = 0
+) -> PoseResult:
     """Orient ``actor`` to the request's torso marks and pose every target's limb.
 
     ``request`` is a parsed ``PoseRequest`` or anything ``parse_request`` reads (a dict,
     JSON text). Raises a ``ValueError`` subclass naming the field for bad input; a limb
     that cannot reach its mark is a solution with ``converged == False``, not an error.
+    ``view`` 0 poses in the orientation sketchpose chooses; ``k > 0`` in its ``k``-th
+    alternative (1: the depth-mirrored one), whose place in ``alternatives`` the chosen
+    one then takes. A view past the last raises ``InputError`` with field ``view``.
     """
     req = request if isinstance(request, PoseRequest) else parse_request(request)
+    if not (isinstance(view, int) and view >= 0):
+        raise _input_error("view", f"view: must be an integer >= 0, got {view!r}")
     camera = req.camera
     raw = _native.solve(
         actor.skeleton,
@@ -309,7 +322,11 @@ def pose(actor: Actor, request: PoseRequest | Mapping[str, Any] | str | bytes) -
         principal_px=None if camera.principal_px is None else tuple(camera.principal_px),
         solutions=req.solutions,
         method=req.method,
+        view=view,
     )
+    if view > len(raw["alternatives"]):
+        views = 1 + len(raw["alternatives"])
+        raise _input_error("view", f"view: no view {view}; these marks give {views} (0 to {views - 1})")
     return _result(actor, raw)
 
 

@@ -145,6 +145,19 @@ def _cmd_actor(args: argparse.Namespace) -> None:
         print(f"{j['name']:<14} {parent:<14} {pos:>26} {j['mass_kg']:>9.2f}  {j['limit']['type']}")
 
 
+def _cmd_serve(args: argparse.Namespace) -> None:
+    from . import server  # the web stack loads only for this command
+
+    if not 0 <= args.port <= 65535:
+        _fail(f"--port: must be between 0 and 65535, got {args.port}")
+    if not 1 <= args.max_upload_mb <= 4096:
+        _fail(f"--max-upload-mb: must be between 1 and 4096, got {args.max_upload_mb:g}")
+    try:
+        server.run(args.host, args.port, max_upload_bytes=int(args.max_upload_mb * 2**20))
+    except OSError as e:
+        _fail(f"cannot listen on {args.host}:{args.port}: {e.strerror or e}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sketchpose", description="Pose a 3D character from marks on a 2D picture.")
     parser.add_argument("--version", action="version", version=f"sketchpose {__version__}")
@@ -181,6 +194,19 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument("name", help="actor name ('default')")
     a.add_argument("--json", action="store_true", help="print JSON (units: m, kg, rad)")
     a.set_defaults(run=_cmd_actor)
+
+    s = sub.add_parser(
+        "serve",
+        help="serve the web app and the JSON API",
+        description="Serve the web app (mark a picture, see the actor posed over it) and the JSON "
+        "API (/api/pose, /api/actors, /api/health; /api/openapi.json describes it). Prints the URL.",
+    )
+    s.add_argument("--host", default="127.0.0.1", help="address to listen on (default: %(default)s)")
+    s.add_argument("--port", type=int, default=8000, help="port (default: %(default)s; 0: any free port)")
+    s.add_argument(
+        "--max-upload-mb", type=float, default=50, help="largest request body in MiB (default: %(default)g)"
+    )
+    s.set_defaults(run=_cmd_serve)
     return parser
 
 

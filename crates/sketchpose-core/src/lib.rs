@@ -35,4 +35,6 @@ pub use crate::metrics::{physical_work, Work, GRAVITY};
 pub use crate::orient::{orient, CameraModel, OrientOptions, Orientation, MIN_ORIENT_MARKS};
 pub use crate::skeleton::{Joint, Pose, Segment, Skeleton};
 pub use crate::solutions::{best_combinations, enumerate_limb, fits_as_well, LimbSolution};
-pub use crate::solve::{solve, BodySolution, LimbResult, Mark, Method, Request, Response, Target};
+pub use crate::solve::{
+    solve, solve_in_view, BodySolution, LimbResult, Mark, Method, Request, Response, Target,
+};

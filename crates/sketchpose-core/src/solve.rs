@@ -113,6 +113,18 @@ pub struct Response {
 
 /// Runs `request` on `skeleton`.
 pub fn solve(skeleton: &Skeleton, request: &Request) -> Result<Response, Error> {
+    solve_in_view(skeleton, request, 0)
+}
+
+/// Runs `request` on `skeleton` in another view: `view` 0 is the orientation [`solve`]
+/// chooses and `k > 0` its `k`-th alternative as [`solve`] lists them (the depth-mirrored
+/// one first), so a user can pose in the view they see. A view past the last is the last.
+/// The other views are `alternatives`, in the same order as the full list without it.
+pub fn solve_in_view(
+    skeleton: &Skeleton,
+    request: &Request,
+    view: usize,
+) -> Result<Response, Error> {
     let principal = validate_camera(request)?;
     validate_marks(skeleton, request)?;
     let orient_joints: Vec<usize> = request.orient.iter().map(|m| m.joint).collect();
@@ -131,7 +143,9 @@ pub fn solve(skeleton: &Skeleton, request: &Request) -> Result<Response, Error> 
     )?;
 
     let chosen = choose_orientation(skeleton, request, &limbs, &candidates);
-    let orientation = candidates.remove(chosen);
+    let first = candidates.remove(chosen);
+    candidates.insert(0, first);
+    let orientation = candidates.remove(view.min(candidates.len() - 1));
     let start = skeleton.rest_pose(orientation.world_from_model);
 
     let count = request.solutions.max(1);

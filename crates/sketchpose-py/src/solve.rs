@@ -71,12 +71,12 @@ fn limb_solution<'py>(py: Python<'py>, s: &core::LimbSolution) -> PyResult<Bound
 /// Orients the actor, poses every target's limb and ranks the full-body solutions.
 ///
 /// Marks are `(joint_index, x, y)` in image pixels; targets are
-/// `(joint_index, x, y, [via marks])`.
+/// `(joint_index, x, y, [via marks])`. `view` picks the orientation (`core::solve_in_view`).
 #[pyfunction]
 #[pyo3(signature = (
     skeleton, *, image_size, orient, targets = Vec::new(), camera = "weak-perspective",
     focal_px = None, principal_px = None, solutions = 4, method = "posechain",
-    max_iterations = 100, tolerance = 1e-3,
+    max_iterations = 100, tolerance = 1e-3, view = 0,
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn solve<'py>(
@@ -92,6 +92,7 @@ pub(crate) fn solve<'py>(
     method: &str,
     max_iterations: usize,
     tolerance: f64,
+    view: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     let camera = match (camera, focal_px) {
         ("weak-perspective", _) => core::CameraModel::WeakPerspective,
@@ -151,7 +152,7 @@ pub(crate) fn solve<'py>(
     };
     let skeleton = &skeleton.inner;
     let response = py
-        .allow_threads(|| core::solve(skeleton, &request))
+        .allow_threads(|| core::solve_in_view(skeleton, &request, view))
         .map_err(PyCoreError)?;
 
     let out = PyDict::new(py);

@@ -1,0 +1,273 @@
+"""The JSON API (`sketchpose.server`): answers, the error contract, uploads and the headers."""
+
+from __future__ import annotations
+
+import copy
+import io
+import json
+import re
+import warnings
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+import pytest
+
+import sketchpose as sp
+from sketchpose.request import validate_response
+from sketchpose.server import DEFAULT_MAX_UPLOAD_BYTES, create_app
+
+with warnings.catch_warnings():
+    warnings.simplefilter("ignore")  # starlette's note about httpx versions
+    from fastapi.testclient import TestClient
+
+
+@pytest.fixture(scope="module")
+def client() -> TestClient:
+    return TestClient(create_app())
+
+
+@pytest.fixture
+def request_json(demo_json: dict) -> dict:
+    req = copy.deepcopy(demo_json)
+    req["image"].pop("path")
+    return req
+
+
+def _error(response: Any, status: int, *words: str) -> dict:
+    """Checks the error contract: the status, {"error": {"type", "message"}}, and that the
+    message names the problem (each of ``words`` appears in it)."""
+    assert response.status_code == status, response.text
+    body = response.json()
+    assert set(body) == {"error"}
+    error = body["error"]
+    assert isinstance(error["type"], str) and error["type"]
+    assert isinstance(error["message"], str) and "\n" not in error["message"]
+    for w in words:
+        assert w in error["message"], (w, error["message"])
+    return error
+
+
+def test_health_and_openapi(client: TestClient) -> None:
+    assert client.get("/api/health").json() == {"status": "ok", "version": sp.__version__}
+    spec = client.get("/api/openapi.json").json()
+    assert {"/api/pose", "/api/actors", "/api/actors/default", "/api/health"} <= set(spec["paths"])
+
+
+def test_default_actor_matches_the_package(client: TestClient, actor: sp.Actor) -> None:
+    body = client.get("/api/actors/default").json()
+    assert [j["name"] for j in body["joints"]] == actor.names
+    assert body["chains"]["LeftHand"] == {"chain": ["LeftArm", "LeftForeArm"], "via": ["LeftForeArm"]}
+    assert "Hips" not in body["chains"]  # the root cannot be a target
+
+
+def test_pose_answers_the_request(client: TestClient, request_json: dict, actor: sp.Actor) -> None:
+    r = client.post("/api/pose", json=request_json)
+    assert r.status_code == 200
+    body = r.json()
+    validate_response(body, request=sp.parse_request(request_json))
+    # Independent check of the reported fit: reproject every marked joint through P.
+    P = np.asarray(body["orientation"]["camera"]["P"])
+    marks = [(v["joint"], v["xy"]) for t in request_json["targets"] for v in [t, *t["via"]]]
+    for s in body["solutions"]:
+        worst = 0.0
+        for joint, xy in marks:
+            h = P @ np.append(s["joints"][joint]["position"], 1.0)
+            worst = max(worst, float(np.hypot(*(h[:2] / h[2] - xy))))
+        assert worst == pytest.approx(s["error_px"], abs=1e-6)
+
+
+def test_limb_poses_rebuild_every_solution(client: TestClient, request_json: dict, actor: sp.Actor) -> None:
+    body = client.post("/api/pose?limb_poses=true", json=request_json).json()
+    first = body["solutions"][0]["joints"]
+    for s in body["solutions"]:
+        locals_ = [first[n]["local_rotation"] for n in actor.names]
+        for i, limb in enumerate(body["limbs"]):
+            for joint, q in body["limb_poses"][i][s["limbs"][limb["target"]] - 1].items():
+                locals_[actor.index(joint)] = q
+        # The JSON root rotation is in the world; forward() wants it in the model frame.
+        locals_[0] = [0.0, 0.0, 0.0, 1.0]
+        root = first[actor.names[0]]
+        positions, _ = actor.forward(locals_, root["world_rotation"], np.asarray(root["position"]))
+        # forward() places the root at R*offset + t; shift so the root sits where the JSON says.
+        positions = positions - positions[0] + np.asarray(root["position"])
+        expected = np.asarray([s["joints"][n]["position"] for n in actor.names])
+        assert np.allclose(positions, expected, atol=1e-9), s["rank"]
+
+
+def test_view_1_poses_in_the_alternative(client: TestClient, request_json: dict) -> None:
+    v0 = client.post("/api/pose", json=request_json).json()["orientation"]
+    v1 = client.post("/api/pose?view=1", json=request_json).json()["orientation"]
+    assert v1["root"] == v0["alternatives"][0]["root"]
+    assert v1["alternatives"][0]["root"] == v0["root"]
+    _error(client.post("/api/pose?view=7", json=request_json), 400, "view", "no view 7")
+    _error(client.post("/api/pose?view=-1", json=request_json), 422, "view")
+
+
+def test_image_path_is_never_read(client: TestClient, request_json: dict) -> None:
+    request_json["image"]["path"] = "/etc/shadow"
+    assert client.post("/api/pose", json=request_json).status_code == 200
+
+
+def _bad(req: dict, path: str, value: Any) -> dict:
+    out = copy.deepcopy(req)
+    *parents, last = path.split(".")
+    node = out
+    for p in parents:
+        node = node[int(p)] if p.isdigit() else node[p]
+    if value is _DELETE:
+        del node[last]
+    elif last.isdigit():
+        node[int(last)] = value
+    else:
+        node[last] = value
+    return out
+
+
+_DELETE = object()
+
+BAD_REQUESTS = [
+    ("version", 2, "version"),
+    ("version", _DELETE, "version"),
+    ("image", _DELETE, "image"),
+    ("image.width", 0, "image.width"),
+    ("image.width", 216.5, "image.width"),
+    ("camera.model", "fisheye", "camera.model"),
+    ("camera.focal_px", 800, "camera.focal_px"),
+    ("camera.fov", 1, "camera.fov"),
+    ("solutions", 40, "solutions"),
+    ("method", "magic", "method"),
+    ("orient.2.xy", [300, 10], "orient[2].xy"),
+    ("orient.2.xy", [300, 10, 4], "orient[2].xy"),
+    ("orient.2.xy", [1, "10"], "orient[2].xy[1]"),
+    ("orient.3.joint", "Hips", "orient[3].joint"),
+    ("orient.5.joint", "Tail", "orient[5].joint"),
+    ("orient.5.joint", "LeftHand", "orient[5].joint"),
+    ("targets.1.joint", "RightHand", "targets[1].joint"),
+    ("targets.0.via.0.joint", "RightHand", "targets[0].via[0].joint"),
+    ("targets.0.via.0.joint", "LeftLeg", "targets[0].via[0].joint"),
+    ("targets.2.via.0.xy", [45, 493], "targets[2].via[0].xy"),
+    ("actor", "../../etc/passwd", "actor"),
+]
+
+
+@pytest.mark.parametrize(
+    ("path", "value", "field"), BAD_REQUESTS, ids=[b[0] + "=" + repr(b[1]) for b in BAD_REQUESTS]
+)
+def test_bad_request_is_a_4xx_naming_the_field(
+    client: TestClient, request_json: dict, path: str, value: Any, field: str
+) -> None:
+    error = _error(client.post("/api/pose", json=_bad(request_json, path, value)), 400)
+    assert error["message"].startswith(field), error["message"]
+    assert error["field"] == field
+
+
+def test_too_few_marks(client: TestClient, request_json: dict) -> None:
+    request_json["orient"] = request_json["orient"][:3]
+    _error(client.post("/api/pose", json=request_json), 400, "orient", "at least 5")
+
+
+@pytest.mark.parametrize(
+    ("body", "words"),
+    [
+        (b"{", ["request", "malformed JSON"]),
+        (b"[1, 2]", ["request", "must be a JSON object"]),
+        (b'{"version": 1, "version": 1}', ["twice"]),
+        (b"\xff\xfe", ["UTF-8"]),
+        (b'{"version": 1, "image": {"width": NaN, "height": 1}}', ["NaN"]),
+        (b"", ["request"]),
+    ],
+)
+def test_malformed_bodies(client: TestClient, body: bytes, words: list[str]) -> None:
+    _error(client.post("/api/pose", content=body, headers={"content-type": "application/json"}), 400, *words)
+
+
+def test_wrong_content_type_and_method(client: TestClient, request_json: dict) -> None:
+    r = client.post("/api/pose", content=json.dumps(request_json), headers={"content-type": "text/plain"})
+    _error(r, 415, "application/json")
+    _error(client.get("/api/pose"), 405)
+    _error(client.get("/api/nothing-here"), 404, "/api/nothing-here")
+
+
+def test_oversized_bodies_are_refused(request_json: dict) -> None:
+    small = TestClient(create_app(max_upload_bytes=4096))
+    big = json.dumps({**request_json, "pad": "x" * 10_000})
+    _error(small.post("/api/pose", content=big, headers={"content-type": "application/json"}), 413, "limit")
+
+    def chunks() -> Iterator[bytes]:  # no Content-Length: counted while streaming
+        for _ in range(10):
+            yield b" " * 1000
+
+    _error(small.post("/api/pose", content=chunks(), headers={"content-type": "application/json"}), 413)
+    rig = io.BytesIO(b"HIERARCHY\n" + b"x" * 10_000)
+    _error(small.post("/api/actors", files={"file": ("big.bvh", rig)}), 413, "limit")
+
+
+def test_default_upload_cap_is_50_mib() -> None:
+    assert DEFAULT_MAX_UPLOAD_BYTES == 50 * 2**20
+    client = TestClient(create_app())
+    too_big = io.BytesIO(b"glTF" + bytes(DEFAULT_MAX_UPLOAD_BYTES))
+    _error(client.post("/api/actors", files={"file": ("huge.glb", too_big)}), 413, "50 MiB")
+
+
+@pytest.mark.parametrize(
+    ("name", "content", "status", "words"),
+    [
+        ("notes.txt", b"HIERARCHY", 415, ["notes.txt", ".bvh"]),
+        ("picture.png", b"\x89PNG\r\n", 415, ["picture.png", "not a rig file"]),
+        ("broken.bvh", b"\x00\x01garbage", 415, ["broken.bvh", "HIERARCHY"]),
+        ("broken.glb", b"PK\x03\x04", 415, ["broken.glb", "glTF"]),
+        ("broken.gltf", b"<html>", 415, ["broken.gltf", "JSON"]),
+        ("empty.bvh", b"", 415, ["empty.bvh"]),
+    ],
+)
+def test_wrongly_typed_uploads(
+    client: TestClient, name: str, content: bytes, status: int, words: list[str]
+) -> None:
+    error = _error(client.post("/api/actors", files={"file": (name, content)}), status, *words)
+    assert error["field"] == "file"
+
+
+def test_an_upload_that_looks_right_goes_to_actor_load(client: TestClient) -> None:
+    # Until the rig importers land, Actor.load refuses every file: a 400 that names the
+    # upload by its own name, never the server's private temporary path.
+    bvh = b"HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n}\nMOTION\nFrames: 0\n"
+    r = client.post("/api/actors", files={"file": ("walk.bvh", bvh)})
+    if r.status_code == 201:  # the rigs issue has landed
+        assert r.json()["id"].startswith("upload-")
+        return
+    error = _error(r, 400, "walk.bvh")
+    assert "/tmp" not in error["message"] and "sketchpose-upload" not in error["message"]
+    assert error["field"] == "file"
+
+
+def test_missing_upload_field(client: TestClient) -> None:
+    _error(client.post("/api/actors"), 422, "file")
+
+
+def test_security_headers_and_nothing_remote(client: TestClient) -> None:
+    for path in ("/", "/api/health", "/api/nothing"):
+        csp = client.get(path).headers["content-security-policy"]
+        assert "default-src 'self'" in csp and "script-src 'self'" in csp
+        assert "http" not in csp  # no remote origin is allowed
+    assert client.get("/docs").status_code == 404  # the interactive docs would load a CDN script
+
+
+def test_webapp_is_served_and_local(client: TestClient) -> None:
+    page = client.get("/")
+    assert page.status_code == 200
+    if "not built" in page.text:
+        pytest.skip("the web app is not built into this install (make install builds it)")
+    sources = re.findall(r'(?:src|href)="([^"]+)"', page.text)
+    assert any(src.endswith(".js") for src in sources)
+    for src in sources:
+        assert not src.startswith(("http:", "https:", "//")), src
+        if not src.startswith("data:"):
+            assert client.get("/" + src.lstrip("./")).status_code == 200, src
+
+
+def test_demo_picture(client: TestClient) -> None:
+    demo = client.get("/api/demo").json()
+    png = client.get(demo["image"])
+    assert png.headers["content-type"] == "image/png" and png.content[:4] == b"\x89PNG"
+    assert demo["request"]["image"]["width"] == 216

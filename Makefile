@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 OUT ?= out
 
 .DEFAULT_GOAL := help
-.PHONY: help install demo test test-rust test-python lint format bench clean
+.PHONY: help install demo test test-rust test-python lint format bench clean serve web test-web test-e2e
 
 help: ## List the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F ':.*## ' '{printf "  make %-12s %s\n", $$1, $$2}'
@@ -17,14 +17,14 @@ $(PY):
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 
-install: $(PY) ## Create .venv, build the package into it with its dev tools
+install: $(PY) $(WEBAPP) ## Create .venv, build the package into it with its dev tools (and the web app)
 	$(PY) -m pip install --quiet 'maturin>=1.7,<2'
 	$(VENV)/bin/maturin develop --release --quiet --extras dev
 
 demo: install ## Pose the default actor to the bundled drawing; writes $(OUT)/demo
 	$(VENV)/bin/sketchpose demo -o $(OUT)/demo
 
-test: install test-rust test-python lint ## Run every test (Rust, Python) and the linters
+test: install test-rust test-python test-web test-e2e lint ## Run every test (Rust, Python, web, browser) and the linters
 
 test-rust: ## Rust unit, property and integration tests
 	cargo test --workspace --quiet
@@ -51,3 +51,27 @@ bench: install ## Criterion benchmarks and the Python API benchmark
 clean: ## Remove build outputs and the virtual environment
 	cargo clean
 	rm -rf $(VENV) $(OUT)
+
+# The web app (web/, TypeScript + three.js) is built by vite into the Python package, which
+# serves it; an installed package needs no npm.
+WEBAPP := python/sketchpose/webapp/index.html
+WEB_SRC := $(wildcard web/src/*.ts web/src/*.css) web/index.html web/package.json web/vite.config.ts web/tsconfig.json
+
+web/node_modules/.package-lock.json: web/package-lock.json
+	@scripts/bootstrap.sh web
+	cd web && npm ci --no-audit --no-fund --loglevel=error
+
+$(WEBAPP): web/node_modules/.package-lock.json $(WEB_SRC)
+	cd web && npm run --silent build -- --logLevel warn
+
+web: $(WEBAPP) ## Build the web app into python/sketchpose/webapp
+
+serve: install ## Serve the web app and the API on http://127.0.0.1:8000/
+	$(VENV)/bin/sketchpose serve
+
+test-web: web/node_modules/.package-lock.json ## Web unit tests (vitest)
+	cd web && npx vitest run
+
+test-e2e: install ## Browser tests: headless Debian chromium driven by playwright
+	@scripts/bootstrap.sh e2e
+	$(PY) -m pytest -q tests/e2e

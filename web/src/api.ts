@@ -1,0 +1,89 @@
+// The JSON API client (python/sketchpose/server.py). Every failure is an ApiError with the
+// server's {"error": {"type", "message"}} or a description of what went wrong on the way.
+import type { ActorJson, DemoJson, PoseRequest, PoseResponse } from "./types";
+
+export class ApiError extends Error {
+  constructor(
+    readonly status: number,
+    readonly type: string,
+    message: string,
+    readonly field?: string,
+  ) {
+    super(message);
+    this.name = "ApiError";
+  }
+}
+
+type Fetch = typeof fetch;
+
+export interface PoseOptions {
+  /** 0: the chosen orientation, 1: its depth-mirrored alternative. */
+  view?: number;
+  /** Ask for each limb solution's chain rotations (outside v1). */
+  limbPoses?: boolean;
+  signal?: AbortSignal;
+}
+
+export class ApiClient {
+  constructor(
+    private readonly base = "",
+    private readonly fetcher: Fetch = (...args) => fetch(...args),
+  ) {}
+
+  health(): Promise<{ status: string; version: string }> {
+    return this.call("GET", "/api/health");
+  }
+
+  defaultActor(): Promise<ActorJson> {
+    return this.call("GET", "/api/actors/default");
+  }
+
+  demo(): Promise<DemoJson> {
+    return this.call("GET", "/api/demo");
+  }
+
+  uploadActor(file: Blob, name: string): Promise<{ id: string; actor: ActorJson }> {
+    const form = new FormData();
+    form.append("file", file, name);
+    return this.call("POST", "/api/actors", { body: form });
+  }
+
+  pose(request: PoseRequest, options: PoseOptions = {}): Promise<PoseResponse> {
+    const query = new URLSearchParams();
+    if (options.view) query.set("view", String(options.view));
+    if (options.limbPoses) query.set("limb_poses", "true");
+    const q = query.toString();
+    return this.call("POST", `/api/pose${q ? `?${q}` : ""}`, {
+      body: JSON.stringify(request),
+      headers: { "Content-Type": "application/json" },
+      signal: options.signal,
+    });
+  }
+
+  private async call<T>(method: string, path: string, init: RequestInit = {}): Promise<T> {
+    let response: Response;
+    try {
+      response = await this.fetcher(this.base + path, { ...init, method });
+    } catch (e) {
+      if (e instanceof DOMException && e.name === "AbortError") throw e;
+      throw new ApiError(0, "NetworkError", `cannot reach the sketchpose server (${String(e)})`);
+    }
+    const text = await response.text();
+    let body: unknown;
+    try {
+      body = text ? JSON.parse(text) : undefined;
+    } catch {
+      throw new ApiError(response.status, "BadResponse", `the server sent something that is not JSON (HTTP ${response.status})`);
+    }
+    if (!response.ok) {
+      const error = (body as { error?: { type?: string; message?: string; field?: string } } | undefined)?.error;
+      throw new ApiError(
+        response.status,
+        error?.type ?? "HTTPError",
+        error?.message ?? `HTTP ${response.status} from ${path}`,
+        error?.field,
+      );
+    }
+    return body as T;
+  }
+}

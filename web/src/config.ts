@@ -1,0 +1,18 @@
+// Plain-data settings of the page.
+export const CONFIG = {
+  solutions: 8,
+  minOrientMarks: 5,
+  markRadiusPx: 6,
+  hitRadiusPx: 12,
+  historyLimit: 200,
+  colors: {
+    orient: "#2f7dd1",
+    target: "#d1432f",
+    via: "#e59a1f",
+    selected: "#111111",
+    skeleton: "#1aa86b",
+    skeletonAlt: "#7b4fd1",
+    joint3d: "#1aa86b",
+  },
+  demoName: "AnimatedDrawings char4 (MIT)",
+} as const;

@@ -1,0 +1,103 @@
+// The picture with its marks and the posed skeleton projected over it, on a 2D canvas.
+// Image pixels (origin top-left, y down) map to canvas pixels by one scale and offset.
+import { roleOf } from "./bones";
+import type { Posed } from "./compose";
+import { CONFIG } from "./config";
+import type { MarkJson, Vec2 } from "./types";
+
+export interface Fit {
+  scale: number;
+  dx: number;
+  dy: number;
+}
+
+/** The largest scale that shows the whole image centred in a `w` x `h` box. */
+export function fitImage(imageW: number, imageH: number, w: number, h: number): Fit {
+  const scale = Math.min(w / imageW, h / imageH);
+  return { scale, dx: (w - imageW * scale) / 2, dy: (h - imageH * scale) / 2 };
+}
+
+export const toCanvas = (f: Fit, [x, y]: Vec2): Vec2 => [f.dx + x * f.scale, f.dy + y * f.scale];
+export const toImage = (f: Fit, [x, y]: Vec2): Vec2 => [(x - f.dx) / f.scale, (y - f.dy) / f.scale];
+
+export interface OverlayScene {
+  image: HTMLImageElement | null;
+  imageSize: Vec2;
+  marks: MarkJson[];
+  selected: string | null;
+  posed: Posed | null;
+}
+
+export class Overlay {
+  fit: Fit = { scale: 1, dx: 0, dy: 0 };
+  private readonly ctx: CanvasRenderingContext2D;
+
+  constructor(readonly canvas: HTMLCanvasElement) {
+    this.ctx = canvas.getContext("2d")!;
+  }
+
+  /** The joint whose mark is under a canvas point, if any. */
+  hit(marks: MarkJson[], at: Vec2): string | null {
+    let best: string | null = null;
+    let bestD: number = CONFIG.hitRadiusPx;
+    for (const m of marks) {
+      const [x, y] = toCanvas(this.fit, m.xy);
+      const d = Math.hypot(x - at[0], y - at[1]);
+      if (d <= bestD) [best, bestD] = [m.joint, d];
+    }
+    return best;
+  }
+
+  draw(scene: OverlayScene): void {
+    const { canvas, ctx } = this;
+    const ratio = window.devicePixelRatio || 1;
+    const w = canvas.clientWidth;
+    const h = canvas.clientHeight;
+    if (canvas.width !== Math.round(w * ratio) || canvas.height !== Math.round(h * ratio)) {
+      canvas.width = Math.round(w * ratio);
+      canvas.height = Math.round(h * ratio);
+    }
+    ctx.setTransform(ratio, 0, 0, ratio, 0, 0);
+    ctx.clearRect(0, 0, w, h);
+    this.fit = fitImage(scene.imageSize[0], scene.imageSize[1], w, h);
+    const f = this.fit;
+    ctx.fillStyle = "#fff";
+    ctx.fillRect(f.dx, f.dy, scene.imageSize[0] * f.scale, scene.imageSize[1] * f.scale);
+    if (scene.image) ctx.drawImage(scene.image, f.dx, f.dy, scene.imageSize[0] * f.scale, scene.imageSize[1] * f.scale);
+
+    if (scene.posed) {
+      const px = scene.posed.pixels.map((p) => toCanvas(f, p));
+      ctx.strokeStyle = CONFIG.colors.skeleton;
+      ctx.lineWidth = 3;
+      ctx.lineCap = "round";
+      ctx.globalAlpha = 0.85;
+      scene.posed.parents.forEach((p, i) => {
+        if (p === null) return;
+        ctx.beginPath();
+        ctx.moveTo(...px[p]);
+        ctx.lineTo(...px[i]);
+        ctx.stroke();
+      });
+      ctx.fillStyle = CONFIG.colors.skeleton;
+      px.forEach(([x, y]) => {
+        ctx.beginPath();
+        ctx.arc(x, y, 2.5, 0, 2 * Math.PI);
+        ctx.fill();
+      });
+      ctx.globalAlpha = 1;
+    }
+
+    ctx.font = "12px system-ui, sans-serif";
+    for (const m of scene.marks) {
+      const [x, y] = toCanvas(f, m.xy);
+      const role = roleOf(m.joint) ?? "orient";
+      ctx.beginPath();
+      ctx.arc(x, y, CONFIG.markRadiusPx, 0, 2 * Math.PI);
+      ctx.fillStyle = CONFIG.colors[role];
+      ctx.fill();
+      ctx.lineWidth = m.joint === scene.selected ? 3 : 1.5;
+      ctx.strokeStyle = m.joint === scene.selected ? CONFIG.colors.selected : "#fff";
+      ctx.stroke();
+    }
+  }
+}

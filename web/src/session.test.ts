@@ -1,0 +1,78 @@
+import { describe, expect, it } from "vitest";
+import { buildRequest, History, parseSessionFile, removeMark, setMark, toSessionFile, type Session } from "./session";
+
+const picture = { name: "p.png", width: 100, height: 200, url: "data:image/png;base64,AAAA" };
+const via = (t: string) => ({ LeftHand: ["LeftForeArm"], LeftFoot: ["LeftLeg"] })[t] ?? [];
+
+function session(marks: Session["marks"]): Session {
+  return { picture, marks, choices: { view: 0, limbs: {} } };
+}
+
+const torso: Session["marks"] = [
+  { joint: "Hips", xy: [50, 120] },
+  { joint: "Neck", xy: [50, 50] },
+  { joint: "LeftArm", xy: [60, 55] },
+  { joint: "RightArm", xy: [40, 55] },
+  { joint: "LeftUpLeg", xy: [58, 122] },
+];
+
+describe("buildRequest", () => {
+  it("waits for five orient marks", () => {
+    const out = buildRequest(session(torso.slice(0, 4)), via);
+    expect(out).toEqual({ missing: expect.stringContaining("4 of 5") });
+  });
+
+  it("puts torso marks in orient and attaches via marks to their target", () => {
+    const marks = [...torso, { joint: "LeftForeArm", xy: [70, 80] }, { joint: "LeftHand", xy: [80, 100] }] as Session["marks"];
+    const out = buildRequest(session(marks), via);
+    if (!("request" in out)) throw new Error("no request");
+    expect(out.request.orient.map((m) => m.joint)).toEqual(torso.map((m) => m.joint));
+    expect(out.request.targets).toEqual([{ joint: "LeftHand", xy: [80, 100], via: [{ joint: "LeftForeArm", xy: [70, 80] }] }]);
+    expect(out.request.image).toEqual({ width: 100, height: 200 });
+  });
+
+  it("leaves out a via mark whose target is not marked yet", () => {
+    const out = buildRequest(session([...torso, { joint: "LeftLeg", xy: [55, 160] }]), via);
+    if (!("request" in out)) throw new Error("no request");
+    expect(out.request.targets).toEqual([]);
+  });
+});
+
+describe("marks", () => {
+  it("keeps one mark per joint and removes by joint", () => {
+    let m = setMark([], "Hips", [1, 2]);
+    m = setMark(m, "Hips", [3, 4]);
+    expect(m).toEqual([{ joint: "Hips", xy: [3, 4] }]);
+    expect(removeMark(m, "Hips")).toEqual([]);
+  });
+});
+
+describe("History", () => {
+  it("undoes and redoes in order, and an edit clears the redo list", () => {
+    const h = new History<number>();
+    h.push(0); // 0 -> 1
+    h.push(1); // 1 -> 2
+    expect(h.undo(2)).toBe(1);
+    expect(h.undo(1)).toBe(0);
+    expect(h.undo(0)).toBeUndefined();
+    expect(h.redo(0)).toBe(1);
+    h.push(1); // 1 -> 5
+    expect(h.canRedo).toBe(false);
+  });
+});
+
+describe("session file", () => {
+  it("round-trips", () => {
+    const s = session(torso);
+    s.choices = { view: 1, limbs: { LeftHand: 2 } };
+    expect(parseSessionFile(toSessionFile(s))).toEqual(s);
+  });
+
+  it("names the bad field", () => {
+    const bad = JSON.parse(toSessionFile(session(torso)));
+    bad.marks[2].joint = "Tail";
+    expect(() => parseSessionFile(JSON.stringify(bad))).toThrow("session.marks[2].joint");
+    expect(() => parseSessionFile("{")).toThrow("not JSON");
+    expect(() => parseSessionFile('{"format": "other"}')).toThrow("not a sketchpose session");
+  });
+});

@@ -1,0 +1,149 @@
+// The session: the picture, its marks and the user's choices, as plain data; undo/redo;
+// the request built from it; and the session file.
+import { BONES, isBone, roleOf } from "./bones";
+import { CONFIG } from "./config";
+import type { MarkJson, PoseRequest, Vec2 } from "./types";
+
+export interface Picture {
+  name: string;
+  width: number;
+  height: number;
+  /** A data: URL, so a session file carries its picture. */
+  url: string;
+}
+
+export interface Choices {
+  /** 0: the chosen orientation, 1: the depth-mirrored alternative. */
+  view: number;
+  /** Per target joint: the 1-based rank of the limb solution shown. */
+  limbs: Record<string, number>;
+}
+
+export interface Session {
+  picture: Picture;
+  marks: MarkJson[];
+  choices: Choices;
+}
+
+export const SESSION_FORMAT = "sketchpose-session";
+
+/** The request for the current marks, or a reason why none can be made yet. */
+export function buildRequest(
+  s: Session,
+  viaOf: (target: string) => readonly string[],
+  actor = "default",
+): { request: PoseRequest } | { missing: string } {
+  const orient = s.marks.filter((m) => roleOf(m.joint) === "orient");
+  if (orient.length < CONFIG.minOrientMarks) {
+    return { missing: `${orient.length} of ${CONFIG.minOrientMarks} orient marks (torso: hips, chest, neck, shoulders, hips)` };
+  }
+  const byJoint = new Map(s.marks.map((m) => [m.joint, m]));
+  const targets = s.marks
+    .filter((m) => roleOf(m.joint) === "target")
+    .map((t) => ({
+      joint: t.joint,
+      xy: t.xy,
+      via: viaOf(t.joint).flatMap((v) => (byJoint.has(v) ? [byJoint.get(v)!] : [])),
+    }));
+  return {
+    request: {
+      version: 1,
+      actor,
+      image: { width: s.picture.width, height: s.picture.height },
+      camera: { model: "weak-perspective" },
+      orient,
+      targets,
+      solutions: CONFIG.solutions,
+    },
+  };
+}
+
+/** Sets (adds or moves) a joint's mark; a joint has at most one. */
+export function setMark(marks: MarkJson[], joint: string, xy: Vec2): MarkJson[] {
+  const rest = marks.filter((m) => m.joint !== joint);
+  return [...rest, { joint, xy }];
+}
+
+export function removeMark(marks: MarkJson[], joint: string): MarkJson[] {
+  return marks.filter((m) => m.joint !== joint);
+}
+
+export function clampToImage(xy: Vec2, p: Picture): Vec2 {
+  return [Math.min(Math.max(xy[0], 0), p.width), Math.min(Math.max(xy[1], 0), p.height)];
+}
+
+/** Undo and redo over snapshots of the marks and choices. */
+export class History<T> {
+  private past: T[] = [];
+  private future: T[] = [];
+
+  constructor(private readonly limit = CONFIG.historyLimit) {}
+
+  /** Records `before`, the state an edit is about to replace. */
+  push(before: T): void {
+    this.past.push(before);
+    if (this.past.length > this.limit) this.past.shift();
+    this.future = [];
+  }
+
+  undo(current: T): T | undefined {
+    const previous = this.past.pop();
+    if (previous !== undefined) this.future.push(current);
+    return previous;
+  }
+
+  redo(current: T): T | undefined {
+    const next = this.future.pop();
+    if (next !== undefined) this.past.push(current);
+    return next;
+  }
+
+  get canUndo(): boolean {
+    return this.past.length > 0;
+  }
+
+  get canRedo(): boolean {
+    return this.future.length > 0;
+  }
+
+  clear(): void {
+    this.past = [];
+    this.future = [];
+  }
+}
+
+export function toSessionFile(s: Session): string {
+  return JSON.stringify({ format: SESSION_FORMAT, version: 1, ...s }, null, 1);
+}
+
+/** Reads a session file; throws an Error naming the first bad field. */
+export function parseSessionFile(text: string): Session {
+  let d: any;
+  try {
+    d = JSON.parse(text);
+  } catch {
+    throw new Error("session: the file is not JSON");
+  }
+  if (d?.format !== SESSION_FORMAT || d.version !== 1) throw new Error("session: not a sketchpose session file (version 1)");
+  const p = d.picture;
+  if (!(p && typeof p.url === "string" && p.url.startsWith("data:image/") && p.width > 0 && p.height > 0)) {
+    throw new Error("session.picture: must carry the picture as a data: URL with its width and height");
+  }
+  if (!Array.isArray(d.marks)) throw new Error("session.marks: must be a list");
+  d.marks.forEach((m: any, i: number) => {
+    if (!(typeof m?.joint === "string" && isBone(m.joint))) throw new Error(`session.marks[${i}].joint: unknown joint ${JSON.stringify(m?.joint)}`);
+    const ok = Array.isArray(m.xy) && m.xy.length === 2 && m.xy.every((v: unknown) => typeof v === "number" && Number.isFinite(v));
+    if (!ok) throw new Error(`session.marks[${i}].xy: must be [x, y]`);
+  });
+  const view = d.choices?.view ?? 0;
+  const limbs = d.choices?.limbs ?? {};
+  return {
+    picture: { name: String(p.name ?? "picture"), width: p.width, height: p.height, url: p.url },
+    marks: d.marks.map((m: MarkJson) => ({ joint: m.joint, xy: [m.xy[0], m.xy[1]] })),
+    choices: { view: view === 1 ? 1 : 0, limbs: typeof limbs === "object" ? { ...limbs } : {} },
+  };
+}
+
+export function labelOf(joint: string): string {
+  return isBone(joint) ? BONES[joint].label : joint;
+}

@@ -124,7 +124,7 @@ def test_dragging_a_mark_re_poses_the_limb_live(app: App, artifacts: Path) -> No
     s = app.state()
     start = _mark(s, "LeftFoot")
     solves_before = s["solves"]
-    latencies_before = len(s["latencies"])
+    latencies_before = len(s["timings"])
     app.page.mouse.move(*app.client_xy(start.tolist()))
     app.page.mouse.down()
     steps = 30
@@ -141,13 +141,25 @@ def test_dragging_a_mark_re_poses_the_limb_live(app: App, artifacts: Path) -> No
     assert np.hypot(*(foot - end)) < 3.0, "the foot followed its mark"
     assert np.hypot(*(_pixel(s, "LeftFoot") - end)) > 20
     app.shot(artifacts / "03-dragged.png")
-    during = t["latencies"][latencies_before:]
+    during = [x for x in t["timings"][latencies_before:] if x["dragging"]]
+    assert during, "no re-pose happened while the mark was held"
+
+    def stats(key: str) -> dict[str, float]:
+        values = sorted(x[key] for x in during)
+        p95 = values[math.ceil(0.95 * len(values)) - 1]
+        return {
+            "median": round(statistics.median(values), 1),
+            "p95": round(p95, 1),
+            "max": round(values[-1], 1),
+        }
+
     report = {
-        "what": "re-solve + redraw while dragging a mark (ms): POST /api/pose on loopback, compose, draw",
+        "what": "while dragging a mark: POST /api/pose on loopback (request), then compose and redraw "
+        "the picture and the 3D view (draw); total = both (ms)",
         "count": len(during),
-        "median_ms": statistics.median(during),
-        "p95_ms": sorted(during)[math.ceil(0.95 * len(during)) - 1],
-        "max_ms": max(during),
+        "total_ms": stats("total_ms"),
+        "request_ms": stats("request_ms"),
+        "draw_ms": stats("draw_ms"),
     }
     (artifacts / "drag-latency.json").write_text(json.dumps(report, indent=1))
     print(f"\ndrag re-pose latency: {report}")

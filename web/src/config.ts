@@ -1,8 +1,11 @@
 // Plain-data settings of the page.
 export const CONFIG = {
   solutions: 8,
+  dragSolutions: 2,
   minOrientMarks: 5,
   markRadiusPx: 6,
+  /** Space kept free around the picture (the hint sits in the bottom one). */
+  pictureMarginPx: { side: 12, top: 12, bottom: 34 },
   hitRadiusPx: 12,
   historyLimit: 200,
   colors: {

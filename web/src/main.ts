@@ -32,9 +32,10 @@ interface State {
   posed: Posed | null;
   missing: string | null;
   error: string | null;
-  /** Completed solves, and the time from sending each to the redrawn views (ms). */
+  /** Completed solves; for each success, the time from sending it to the redrawn views (ms),
+   * split into the API round trip and the compose + redraw of both views. */
   solves: number;
-  latencies: number[];
+  timings: { total_ms: number; request_ms: number; draw_ms: number; dragging: boolean }[];
 }
 
 type Snapshot = { marks: MarkJson[]; choices: Choices };
@@ -59,7 +60,7 @@ const state: State = {
   missing: null,
   error: null,
   solves: 0,
-  latencies: [],
+  timings: [],
 };
 
 // ------------------------------------------------------------------ errors and status
@@ -96,12 +97,16 @@ async function solve(): Promise<void> {
   inFlight = true;
   const t0 = performance.now();
   try {
-    const response = await api.pose(built.request, { view: state.session.choices.view, limbPoses: true });
+    // While a mark is dragged, ask for fewer alternatives: the answer comes back sooner.
+    const request = dragging ? { ...built.request, solutions: CONFIG.dragSolutions } : built.request;
+    const response = await api.pose(request, { view: state.session.choices.view, limbPoses: true });
+    const t1 = performance.now();
     state.response = response;
     state.missing = null;
     recompose();
     render();
-    state.latencies.push(performance.now() - t0);
+    const t2 = performance.now();
+    state.timings.push({ total_ms: t2 - t0, request_ms: t1 - t0, draw_ms: t2 - t1, dragging: dragging !== null });
     if (state.error?.startsWith("request") || state.error?.match(/^(orient|targets|view)/)) showError(null);
   } catch (e) {
     if (e instanceof ApiError && e.field === "view") {
@@ -237,6 +242,7 @@ function endDrag(): void {
   dragging = null;
   advanceAfter = null;
   render();
+  void solve(); // all the alternatives again, now that the mark rests
 }
 overlay.canvas.addEventListener("pointerup", endDrag);
 overlay.canvas.addEventListener("pointercancel", endDrag);
@@ -317,7 +323,7 @@ async function openRig(file: File): Promise<void> {
     showError(null);
     await solve();
   } catch (e) {
-    showError(`rig: ${describe(e)}`);
+    showError(describe(e));
   }
 }
 
@@ -360,6 +366,7 @@ async function demoMarks(): Promise<void> {
       (m) => isBone(m.joint),
     );
     edit(() => (state.session.marks = marks));
+    state.selected = nextUnmarked(null);
   } catch (e) {
     showError(describe(e));
   }
@@ -440,7 +447,7 @@ function render(): void {
 
   $<HTMLButtonElement>("undo").disabled = !history.canUndo;
   $<HTMLButtonElement>("redo").disabled = !history.canRedo;
-  const last = state.latencies.at(-1);
+  const last = state.timings.at(-1)?.total_ms;
   $("status").textContent = [
     `${s.marks.length} marks`,
     state.posed ? `work ${state.posed.work_j.toFixed(1)} J` : "",
@@ -528,6 +535,10 @@ window.__sketchpose = {
     const r = overlay.canvas.getBoundingClientRect();
     const [x, y] = toCanvas(overlay.fit, xy);
     return [r.left + x, r.top + y];
+  },
+  /** Page coordinates of a joint in the 3D view, or null when it is not shown. */
+  jointInView(joint: string): Vec2 | null {
+    return view3d?.screenOf(joint) ?? null;
   },
   get idle(): boolean {
     return !inFlight && !pending;

@@ -59,7 +59,9 @@ export class Overlay {
     }
     ctx.setTransform(ratio, 0, 0, ratio, 0, 0);
     ctx.clearRect(0, 0, w, h);
-    this.fit = fitImage(scene.imageSize[0], scene.imageSize[1], w, h);
+    const m = CONFIG.pictureMarginPx;
+    const inner = fitImage(scene.imageSize[0], scene.imageSize[1], w - 2 * m.side, h - m.top - m.bottom);
+    this.fit = { ...inner, dx: inner.dx + m.side, dy: inner.dy + m.top };
     const f = this.fit;
     ctx.fillStyle = "#fff";
     ctx.fillRect(f.dx, f.dy, scene.imageSize[0] * f.scale, scene.imageSize[1] * f.scale);

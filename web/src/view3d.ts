@@ -102,6 +102,15 @@ export class View3D {
     this.framed = true;
   }
 
+  /** Page coordinates of a shown joint. */
+  screenOf(joint: string): [number, number] | null {
+    const mesh = this.joints.find((j) => j.visible && j.name === joint);
+    if (!mesh || !this.group.visible) return null;
+    const ndc = mesh.position.clone().project(this.camera);
+    const r = this.renderer.domElement.getBoundingClientRect();
+    return [r.left + ((ndc.x + 1) / 2) * r.width, r.top + ((1 - ndc.y) / 2) * r.height];
+  }
+
   private pick(e: PointerEvent): string | null {
     const r = this.renderer.domElement.getBoundingClientRect();
     const ndc = new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, -((e.clientY - r.top) / r.height) * 2 + 1);

@@ -43,9 +43,13 @@ describe("compose", () => {
     moved.forEach((n) => expect(inLimb(n)).toBe(true));
   });
 
-  it("falls back to the best body's rank for a rank the limb does not have", () => {
-    const t = response.limbs[0].target;
-    expect(limbChoices(response, { [t]: 99 })[t]).toBe(response.solutions[0].limbs[t]);
+  it("shows each limb's first solution unless another one it has is chosen", () => {
+    const [a, b] = response.limbs.filter((l) => l.solutions.length > 1).map((l) => l.target);
+    const out = limbChoices(response, { [a]: 99, [b]: 2 });
+    expect(out[a]).toBe(1);
+    expect(out[b]).toBe(2);
+    // the first solution of a limb fits at least as well as any other it has
+    response.limbs.forEach((l) => l.solutions.forEach((s) => expect(l.solutions[0].error_px).toBeLessThanOrEqual(s.error_px + 1)));
   });
 });
 

@@ -18,13 +18,16 @@ export interface Posed {
   body: number | null;
 }
 
-/** The limb choices to show: the wanted rank where the limb has it, else the best body's. */
+/**
+ * The limb choices to show: the wanted rank where the limb has it, else the limb's first
+ * (its best fit, least work among equal fits). Not the first full-body solution's: a body's
+ * fit is its worst limb's, so behind arms that fall short it may hold a leg that misses.
+ */
 export function limbChoices(response: PoseResponse, wanted: Record<string, number>): Record<string, number> {
-  const best = response.solutions[0].limbs;
   return Object.fromEntries(
     response.limbs.map((l) => {
       const rank = wanted[l.target];
-      return [l.target, rank >= 1 && rank <= l.solutions.length ? rank : best[l.target]];
+      return [l.target, rank >= 1 && rank <= l.solutions.length ? rank : 1];
     }),
   );
 }

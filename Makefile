@@ -51,6 +51,7 @@ bench: install ## Criterion benchmarks and the Python API benchmark
 clean: ## Remove build outputs and the virtual environment
 	cargo clean
 	rm -rf $(VENV) $(OUT)
+	rm -rf python/sketchpose/webapp web/node_modules
 
 # The web app (web/, TypeScript + three.js) is built by vite into the Python package, which
 # serves it; an installed package needs no npm.

@@ -47,6 +47,8 @@ let view3d: View3D | null = null;
 let image: HTMLImageElement | null = null;
 let dragging: string | null = null;
 let advanceAfter: string | null = null;
+let dragStart: Snapshot | null = null;
+let dragMoved = false;
 let inFlight = false;
 let pending = false;
 
@@ -65,8 +67,12 @@ const state: State = {
 
 // ------------------------------------------------------------------ errors and status
 
-function showError(message: string | null): void {
+/** Where the error shown came from: a re-solve clears its own errors when it succeeds. */
+let errorFromSolve = false;
+
+function showError(message: string | null, fromSolve = false): void {
   state.error = message;
+  errorFromSolve = fromSolve;
   $("error").hidden = message === null;
   $("error-text").textContent = message ?? "";
 }
@@ -107,13 +113,13 @@ async function solve(): Promise<void> {
     render();
     const t2 = performance.now();
     state.timings.push({ total_ms: t2 - t0, request_ms: t1 - t0, draw_ms: t2 - t1, dragging: dragging !== null });
-    if (state.error?.startsWith("request") || state.error?.match(/^(orient|targets|view)/)) showError(null);
+    if (errorFromSolve) showError(null);
   } catch (e) {
     if (e instanceof ApiError && e.field === "view") {
       state.session.choices.view = 0; // these marks have no mirrored view
       pending = true;
     }
-    showError(describe(e));
+    showError(describe(e), true);
     render();
   } finally {
     inFlight = false;
@@ -214,7 +220,7 @@ overlay.canvas.addEventListener("pointerdown", (e) => {
   const hit = overlay.hit(state.session.marks, at);
   const xy = clampToImage(toImage(overlay.fit, at), state.session.picture);
   if (hit) {
-    history.push(snapshot());
+    dragStart = snapshot(); // recorded for undo only if the mark moves
     state.selected = hit;
     dragging = hit;
   } else if (state.selected) {
@@ -229,6 +235,9 @@ overlay.canvas.addEventListener("pointerdown", (e) => {
 
 overlay.canvas.addEventListener("pointermove", (e) => {
   if (!dragging) return;
+  if (dragStart) history.push(dragStart);
+  dragStart = null;
+  dragMoved = true;
   const xy = clampToImage(toImage(overlay.fit, canvasPoint(e)), state.session.picture);
   state.session.marks = setMark(state.session.marks, dragging, xy);
   render();
@@ -239,10 +248,13 @@ function endDrag(): void {
   if (!dragging) return;
   // After placing a joint's first mark, move on to the next joint without one.
   if (advanceAfter === dragging) state.selected = nextUnmarked(dragging);
+  const moved = dragMoved;
   dragging = null;
   advanceAfter = null;
+  dragStart = null;
+  dragMoved = false;
   render();
-  void solve(); // all the alternatives again, now that the mark rests
+  if (moved) void solve(); // all the alternatives again, now that the mark rests
 }
 overlay.canvas.addEventListener("pointerup", endDrag);
 overlay.canvas.addEventListener("pointercancel", endDrag);

@@ -240,7 +240,7 @@ overlay.canvas.addEventListener("pointermove", (e) => {
   dragMoved = true;
   const xy = clampToImage(toImage(overlay.fit, canvasPoint(e)), state.session.picture);
   state.session.marks = setMark(state.session.marks, dragging, xy);
-  render();
+  drawPicture(); // the rest follows the re-solve
   void solve();
 });
 
@@ -393,10 +393,15 @@ async function loadDemoPicture(url: string, width: number, height: number): Prom
 
 // ------------------------------------------------------------------ rendering
 
+function drawPicture(): void {
+  const s = state.session;
+  overlay.draw({ image, imageSize: [s.picture.width, s.picture.height], marks: s.marks, selected: state.selected, posed: state.posed });
+}
+
 function render(): void {
   const s = state.session;
   const marked = new Map(s.marks.map((m) => [m.joint, m]));
-  overlay.draw({ image, imageSize: [s.picture.width, s.picture.height], marks: s.marks, selected: state.selected, posed: state.posed });
+  drawPicture();
   view3d?.show(state.posed, state.selected);
 
   const joints = $("joints");

@@ -97,6 +97,7 @@ async function solve(): Promise<void> {
     state.response = null;
     state.posed = null;
     state.missing = built.missing;
+    if (errorFromSolve) showError(null);
     render();
     return;
   }
@@ -166,7 +167,7 @@ function restore(s: Snapshot | undefined): void {
 
 function nextUnmarked(after: string | null): string | null {
   const marked = new Set(state.session.marks.map((m) => m.joint));
-  const start = after ? BONE_NAMES.indexOf(after as never) + 1 : 0;
+  const start = after && isBone(after) ? BONE_NAMES.indexOf(after) + 1 : 0;
   for (let k = 0; k < BONE_NAMES.length; k++) {
     const name = BONE_NAMES[(start + k) % BONE_NAMES.length];
     if (!marked.has(name)) return name;
@@ -182,7 +183,8 @@ function select(joint: string | null): void {
 /** The target whose limb `joint` belongs to (itself, or the target of a via joint). */
 function limbOf(joint: string | null): string | null {
   if (!joint || !state.response) return null;
-  const limb = state.response.limbs.find((l) => l.target === joint || l.chain.includes(joint));
+  // chain: the rotating joints, then the target; all but the first may carry marks
+  const limb = state.response.limbs.find((l) => l.chain.slice(1).includes(joint));
   return limb?.target ?? null;
 }
 

@@ -46,7 +46,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 from . import __version__
 from .api import Actor, PoseResult, pose
 from .demo import DEMO_DIR
-from .request import parse_request
+from .request import PoseRequest, parse_request
 
 __all__ = [
     "DEFAULT_MAX_UPLOAD_BYTES",
@@ -227,6 +227,17 @@ def _pose_json(result: PoseResult, limb_poses: bool) -> dict[str, Any]:
     return body
 
 
+# /api/pose reads its body itself (so errors follow request v1); the OpenAPI description
+# still shows the request's JSON schema.
+_REQUEST_SCHEMA = PoseRequest.model_json_schema(ref_template="#/components/schemas/{model}")
+_REQUEST_DEFS = _REQUEST_SCHEMA.pop("$defs", {})
+_REQUEST_DEFS["PoseRequest"] = _REQUEST_SCHEMA
+_REQUEST_BODY = {
+    "required": True,
+    "content": {"application/json": {"schema": {"$ref": "#/components/schemas/PoseRequest"}}},
+}
+
+
 def _method_only_differs(route: BaseRoute, request: Request) -> bool:
     return isinstance(route, APIRoute) and route.matches(request.scope)[0] == Match.PARTIAL
 
@@ -308,7 +319,7 @@ def create_app(
         key = actors.add(actor)
         return {"id": key, "actor": _actor_json(actor)}
 
-    @app.post("/api/pose")
+    @app.post("/api/pose", openapi_extra={"requestBody": _REQUEST_BODY})
     async def pose_request(
         request: Request,
         limb_poses: Annotated[
@@ -340,6 +351,8 @@ def create_app(
     def demo_texture() -> FileResponse:
         return FileResponse(DEMO_DIR / "texture.png", media_type="image/png")
 
+    schema = app.openapi()  # built once, with the request's models among its schemas
+    schema["components"].setdefault("schemas", {}).update(_REQUEST_DEFS)
     static = webapp_dir or WEBAPP_DIR
     if (static / "index.html").is_file():
         app.mount("/", StaticFiles(directory=static, html=True), name="webapp")

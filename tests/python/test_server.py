@@ -52,6 +52,11 @@ def test_health_and_openapi(client: TestClient) -> None:
     assert client.get("/api/health").json() == {"status": "ok", "version": sp.__version__}
     spec = client.get("/api/openapi.json").json()
     assert {"/api/pose", "/api/actors", "/api/actors/default", "/api/health"} <= set(spec["paths"])
+    body = spec["paths"]["/api/pose"]["post"]["requestBody"]["content"]["application/json"]["schema"]
+    request = spec["components"]["schemas"][body["$ref"].rsplit("/", 1)[1]]
+    assert {"version", "image", "orient"} <= set(request["required"])
+    for ref in re.findall(r'"\$ref": "#/components/schemas/(\w+)"', json.dumps(spec)):
+        assert ref in spec["components"]["schemas"], ref
 
 
 def test_default_actor_matches_the_package(client: TestClient, actor: sp.Actor) -> None:

@@ -124,7 +124,7 @@ def test_dragging_a_mark_re_poses_the_limb_live(app: App, artifacts: Path) -> No
     s = app.state()
     start = _mark(s, "LeftFoot")
     solves_before = s["solves"]
-    latencies_before = len(s["timings"])
+    timings_before = len(s["timings"])
     app.page.mouse.move(*app.client_xy(start.tolist()))
     app.page.mouse.down()
     steps = 30
@@ -136,13 +136,13 @@ def test_dragging_a_mark_re_poses_the_limb_live(app: App, artifacts: Path) -> No
     app.idle()
     t = app.state()
     assert np.hypot(*(_mark(t, "LeftFoot") - end)) < 1.0
-    assert t["solves"] - solves_before >= 3, "the limb was re-posed during the drag, not only at the end"
     foot = _pixel(t, "LeftFoot")
     assert np.hypot(*(foot - end)) < 3.0, "the foot followed its mark"
     assert np.hypot(*(_pixel(s, "LeftFoot") - end)) > 20
     app.shot(artifacts / "03-dragged.png")
-    during = [x for x in t["timings"][latencies_before:] if x["dragging"]]
-    assert during, "no re-pose happened while the mark was held"
+    during = [x for x in t["timings"][timings_before:] if x["dragging"]]
+    assert len(during) >= 2, "the limb was re-posed while the mark moved, not only at the end"
+    assert t["solves"] - solves_before > len(during), "and once more, in full, on release"
 
     def stats(key: str) -> dict[str, float]:
         values = sorted(x[key] for x in during)

@@ -5,6 +5,9 @@ SHELL := /bin/bash
 VENV ?= .venv
 PY := $(VENV)/bin/python
 OUT ?= out
+# Defined before the rules that name them (make expands prerequisites as it reads them).
+WEBAPP := python/sketchpose/webapp/index.html
+WEB_SRC := $(wildcard web/src/*.ts web/src/*.css) web/index.html web/package.json web/vite.config.ts web/tsconfig.json
 
 .DEFAULT_GOAL := help
 .PHONY: help install demo test test-rust test-python lint format bench clean serve web test-web test-e2e
@@ -55,9 +58,6 @@ clean: ## Remove build outputs and the virtual environment
 
 # The web app (web/, TypeScript + three.js) is built by vite into the Python package, which
 # serves it; an installed package needs no npm.
-WEBAPP := python/sketchpose/webapp/index.html
-WEB_SRC := $(wildcard web/src/*.ts web/src/*.css) web/index.html web/package.json web/vite.config.ts web/tsconfig.json
-
 web/node_modules/.package-lock.json: web/package-lock.json
 	@scripts/bootstrap.sh web
 	cd web && npm ci --no-audit --no-fund --loglevel=error

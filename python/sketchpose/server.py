@@ -351,8 +351,6 @@ def create_app(
     def demo_texture() -> FileResponse:
         return FileResponse(DEMO_DIR / "texture.png", media_type="image/png")
 
-    schema = app.openapi()  # built once, with the request's models among its schemas
-    schema["components"].setdefault("schemas", {}).update(_REQUEST_DEFS)
     static = webapp_dir or WEBAPP_DIR
     if (static / "index.html").is_file():
         app.mount("/", StaticFiles(directory=static, html=True), name="webapp")
@@ -365,6 +363,14 @@ def create_app(
                 "package. Run <code>make install</code> in the source tree; the API is under /api.</p>"
             )
 
+    plain_openapi = app.openapi
+
+    def openapi() -> dict[str, Any]:
+        schema = plain_openapi()  # cached by FastAPI; adding the request's models is idempotent
+        schema["components"].setdefault("schemas", {}).update(_REQUEST_DEFS)
+        return schema
+
+    app.openapi = openapi  # type: ignore[method-assign]
     return _Limits(app, max_upload_bytes)
 
 

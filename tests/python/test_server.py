@@ -276,3 +276,10 @@ def test_demo_picture(client: TestClient) -> None:
     png = client.get(demo["image"])
     assert png.headers["content-type"] == "image/png" and png.content[:4] == b"\x89PNG"
     assert demo["request"]["image"]["width"] == 216
+
+
+def test_without_the_built_page(tmp_path: Any) -> None:
+    client = TestClient(create_app(webapp_dir=tmp_path))
+    page = client.get("/")
+    assert page.status_code == 200 and "make install" in page.text
+    assert "PoseRequest" in client.get("/api/openapi.json").json()["components"]["schemas"]

@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import sketchpose as sp
 from sketchpose.request import validate_response
@@ -283,3 +285,26 @@ def test_without_the_built_page(tmp_path: Any) -> None:
     page = client.get("/")
     assert page.status_code == 200 and "make install" in page.text
     assert "PoseRequest" in client.get("/api/openapi.json").json()["components"]["schemas"]
+
+
+_JSON = st.recursive(
+    st.none()
+    | st.booleans()
+    | st.integers()
+    | st.floats(allow_nan=False, allow_infinity=False)
+    | st.text(max_size=8),
+    lambda inner: st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=8), inner, max_size=4),
+    max_leaves=12,
+)
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    path=st.sampled_from([b[0] for b in BAD_REQUESTS] + ["orient.0", "targets.0.via", "image"]), value=_JSON
+)
+def test_no_input_gives_a_500(client: TestClient, request_json: dict, path: str, value: Any) -> None:
+    """Any JSON value anywhere in a request gives a pose or a 4xx naming the problem."""
+    r = client.post("/api/pose", json=_bad(request_json, path, value))
+    assert r.status_code in (200, 400), r.text
+    if r.status_code == 400:
+        assert r.json()["error"]["message"]

@@ -29,3 +29,7 @@ if [ ${#need_apt[@]} -gt 0 ]; then
   fi
 fi
 [ -n "${1:-}" ] || cargo --version >/dev/null
+if [ "${1:-}" = web ] && ! node -e 'const [a, b] = process.versions.node.split(".").map(Number); process.exit(a > 20 || (a === 20 && b >= 19) ? 0 : 1)'; then
+  echo "bootstrap: the web build (vite) needs Node.js 20.19 or later; this is $(node --version)" >&2
+  exit 1
+fi

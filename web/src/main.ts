@@ -426,11 +426,11 @@ function render(): void {
   const mirror = $<HTMLButtonElement>("mirror");
   mirror.disabled = !r || r.orientation.alternatives.length === 0;
   mirror.classList.toggle("on", s.choices.view === 1);
+  const other = r?.orientation.alternatives[0];
   $("residual").textContent = r
-    ? `Residual ${r.orientation.residual_px.toFixed(1)} px over ${r.orientation.residuals_px.length} orient marks` +
-      (r.orientation.alternatives.length
-        ? `; the ${s.choices.view === 1 ? "chosen" : "mirrored"} view: ${r.orientation.alternatives[0].residual_px.toFixed(1)} px`
-        : "")
+    ? `${s.choices.view === 1 ? "Mirrored view: residual" : "Residual"} ${r.orientation.residual_px.toFixed(1)} px ` +
+      `over ${r.orientation.residuals_px.length} orient marks` +
+      (other ? ` (${s.choices.view === 1 ? "the chosen view" : "mirrored"}: ${other.residual_px.toFixed(1)} px)` : "")
     : (state.missing ?? "…");
 
   const limbs = $("limbs");

@@ -70,8 +70,8 @@ web: $(WEBAPP) ## Build the web app into python/sketchpose/webapp
 serve: install ## Serve the web app and the API on http://127.0.0.1:8000/
 	$(VENV)/bin/sketchpose serve
 
-test-web: web/node_modules/.package-lock.json ## Web unit tests (vitest)
-	cd web && npx vitest run
+test-web: web/node_modules/.package-lock.json ## Web type check (tsc) and unit tests (vitest)
+	cd web && npx tsc --noEmit && npx vitest run
 
 test-e2e: install ## Browser tests: headless Debian chromium driven by playwright
 	@scripts/bootstrap.sh e2e

@@ -126,6 +126,18 @@ pub struct Response {
 
 /// Runs `request` on `skeleton`.
 pub fn solve(skeleton: &Skeleton, request: &Request) -> Result<Response, Error> {
+    solve_in_view(skeleton, request, 0)
+}
+
+/// Runs `request` on `skeleton` in another view: `view` 0 is the orientation [`solve`]
+/// chooses and `k > 0` its `k`-th alternative as [`solve`] lists them (the depth-mirrored
+/// one first), so a user can pose in the view they see. A view past the last is the last.
+/// The other views are `alternatives`, in the same order as the full list without it.
+pub fn solve_in_view(
+    skeleton: &Skeleton,
+    request: &Request,
+    view: usize,
+) -> Result<Response, Error> {
     let principal = validate_camera(request)?;
     validate_marks(skeleton, request)?;
     let orient_joints: Vec<usize> = request.orient.iter().map(|m| m.joint).collect();
@@ -144,7 +156,18 @@ pub fn solve(skeleton: &Skeleton, request: &Request) -> Result<Response, Error> 
     )?;
 
     let (chosen, firsts) = choose_orientation(skeleton, request, &limbs, &candidates);
-    let orientation = candidates.remove(chosen);
+    let first = candidates.remove(chosen);
+    candidates.insert(0, first);
+    let view = view.min(candidates.len() - 1);
+    let orientation = candidates.remove(view);
+    let firsts = if view == 0 {
+        firsts
+    } else {
+        first_solves(skeleton, request, &limbs, &orientation)
+            .into_iter()
+            .map(|(limb, time_us, _)| (limb, time_us))
+            .collect()
+    };
     let start = skeleton.rest_pose(orientation.world_from_model);
 
     let count = request.solutions.max(1);
@@ -262,34 +285,7 @@ fn choose_orientation(
     let best_rms = candidates[0].rms_px;
     let n = request.orient.len() as f64;
     let score = |o: &Orientation| {
-        let start = skeleton.rest_pose(o.world_from_model);
-        let start_frames = skeleton.forward(&start);
-        let posed: Vec<(LimbOutcome, f64, f64)> = limbs
-            .par_iter()
-            .map(|(_, chain, goals)| {
-                let clock = Instant::now();
-                let limb = request.method.pose_limb(
-                    skeleton,
-                    &start,
-                    chain,
-                    goals,
-                    &o.camera,
-                    &request.solver,
-                );
-                let time_us = clock.elapsed().as_secs_f64() * 1e6;
-                let carried = skeleton.subtree(chain.joints[0]);
-                let work = limb_work(
-                    skeleton,
-                    &start,
-                    &start_frames,
-                    &carried,
-                    chain,
-                    &limb.local_rotations,
-                )
-                .work_j;
-                (limb, time_us, work)
-            })
-            .collect();
+        let posed = first_solves(skeleton, request, limbs, o);
         let error2 = o.rms_px.powi(2) * n + posed.iter().map(|l| l.0.error_px.powi(2)).sum::<f64>();
         let work: f64 = posed.iter().map(|l| l.2).sum();
         let firsts: Vec<(LimbOutcome, f64)> = posed.into_iter().map(|(l, t, _)| (l, t)).collect();
@@ -320,6 +316,44 @@ fn choose_orientation(
         .expect("the best-fitting candidate is plausible");
     let (index, _, firsts) = plausible.swap_remove(best);
     (index, firsts)
+}
+
+/// Each limb posed once (by the request's method) from the rest pose placed by `o`: the
+/// outcome, its time in microseconds, and its work in joules.
+fn first_solves(
+    skeleton: &Skeleton,
+    request: &Request,
+    limbs: &[Limb],
+    o: &Orientation,
+) -> Vec<(LimbOutcome, f64, f64)> {
+    let start = skeleton.rest_pose(o.world_from_model);
+    let start_frames = skeleton.forward(&start);
+    limbs
+        .par_iter()
+        .map(|(_, chain, goals)| {
+            let clock = Instant::now();
+            let limb = request.method.pose_limb(
+                skeleton,
+                &start,
+                chain,
+                goals,
+                &o.camera,
+                &request.solver,
+            );
+            let time_us = clock.elapsed().as_secs_f64() * 1e6;
+            let carried = skeleton.subtree(chain.joints[0]);
+            let work = limb_work(
+                skeleton,
+                &start,
+                &start_frames,
+                &carried,
+                chain,
+                &limb.local_rotations,
+            )
+            .work_j;
+            (limb, time_us, work)
+        })
+        .collect()
 }
 
 fn validate_camera(request: &Request) -> Result<Vector2<f64>, Error> {

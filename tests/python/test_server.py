@@ -8,6 +8,7 @@ import json
 import re
 import warnings
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -18,6 +19,8 @@ from hypothesis import strategies as st
 import sketchpose as sp
 from sketchpose.request import validate_response
 from sketchpose.server import DEFAULT_MAX_UPLOAD_BYTES, create_app
+
+RIGS = Path(__file__).resolve().parents[2] / "testdata" / "rigs"
 
 with warnings.catch_warnings():
     warnings.simplefilter("ignore")  # starlette's note about httpx versions
@@ -235,17 +238,51 @@ def test_wrongly_typed_uploads(
     assert error["field"] == "file"
 
 
-def test_an_upload_that_looks_right_goes_to_actor_load(client: TestClient) -> None:
-    # Until the rig importers land, Actor.load refuses every file: a 400 that names the
-    # upload by its own name, never the server's private temporary path.
-    bvh = b"HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n}\nMOTION\nFrames: 0\n"
-    r = client.post("/api/actors", files={"file": ("walk.bvh", bvh)})
-    if r.status_code == 201:  # the rigs issue has landed
-        assert r.json()["id"].startswith("upload-")
-        return
-    error = _error(r, 400, "walk.bvh")
+def test_a_broken_rig_that_looks_right_is_named_by_the_upload(client: TestClient) -> None:
+    # It passes the type check (it starts with HIERARCHY) and fails in Actor.load: a 400 that
+    # names the upload by its own name, never the server's private temporary path.
+    bvh = b"HIERARCHY\nROOT Hips\n{\n OFFSET 0 0\n}\n"
+    error = _error(client.post("/api/actors", files={"file": ("walk.bvh", bvh)}), 400, "walk.bvh")
     assert "/tmp" not in error["message"] and "sketchpose-upload" not in error["message"]
     assert error["field"] == "file"
+
+
+def test_an_uploaded_rig_is_posed_by_its_own_joint_names(client: TestClient) -> None:
+    rig = RIGS / "cmu_jumping_jacks_excerpt_30fps.bvh"
+    r = client.post("/api/actors", files={"file": (rig.name, rig.read_bytes())})
+    assert r.status_code == 201, r.text
+    upload = r.json()
+    assert upload["id"].startswith("upload-")
+    rest = {j["name"]: np.array(j["rest_position"]) for j in upload["actor"]["joints"]}
+
+    # Marks at the rig's rest pose seen from the front (300 px/m, principal at the centre).
+    def px(name: str) -> list[float]:
+        x, y, _ = rest[name]
+        return [320.0 + 300.0 * x, 400.0 - 300.0 * y]
+
+    orient = ["Hips", "LeftHip", "RightHip", "LeftShoulder", "RightShoulder", "Neck"]
+    req = {
+        "version": 1,
+        "actor": upload["id"],
+        "image": {"width": 640, "height": 800},
+        "camera": {"model": "weak-perspective"},
+        "orient": [{"joint": j, "xy": px(j)} for j in orient],
+        "targets": [
+            {
+                "joint": "LeftWrist",
+                "xy": px("LeftWrist"),
+                "via": [{"joint": "LeftElbow", "xy": px("LeftElbow")}],
+            }
+        ],
+    }
+    r = client.post("/api/pose", json=req)
+    assert r.status_code == 200, r.text
+    body = r.json()
+    P = np.array(body["orientation"]["camera"]["P"])
+    best = body["solutions"][0]
+    for name in ("LeftWrist", "LeftElbow"):
+        h = P @ np.append(best["joints"][name]["position"], 1.0)
+        assert np.linalg.norm(h[:2] / h[2] - px(name)) < 1.0, name
 
 
 def test_missing_upload_field(client: TestClient) -> None:

@@ -195,7 +195,7 @@ def _add_bench(sub: Any) -> None:
         help="reproduce the paper's experiments against the baselines",
         description="Benchmarks (docs/performance.md): 'paper' runs the paper's experiments for every "
         "method, 'scaling' times chains of 2 to 30 joints, 'peers' compares with IK libraries "
-        "(the optional 'bench' extra: ikpy, pybullet).",
+        "(the optional 'bench' extra: ikpy, pybullet; Blender: pip install bpy).",
     )
     kinds = b.add_subparsers(dest="bench", required=True, parser_class=_Parser)
     paper = kinds.add_parser(
@@ -214,10 +214,11 @@ def _add_bench(sub: Any) -> None:
     scaling.add_argument("--trials", type=int, default=20, help="targets per chain length (default: 20)")
     peers = kinds.add_parser(
         "peers",
-        help="the arm tasks through ikpy and pybullet, beside ours",
+        help="the arm tasks through ikpy, pybullet and Blender, beside ours",
         description="The paper's arm experiments through peer IK libraries (given the ray's closest "
         "point as their target) beside sketchpose's methods; writes peers.md and peers.json. Needs the "
-        "optional 'bench' extra (pip install 'sketchpose[bench]'); missing libraries are skipped.",
+        "optional 'bench' extra (pip install 'sketchpose[bench]'); Blender's IK needs bpy, installed "
+        "apart (pip install bpy: about 1 GB, Python 3.11 only); missing libraries are skipped.",
     )
     peers.add_argument("--experiments", type=int, default=100, help="number of arm tasks (default: 100)")
     for p, default in (

@@ -124,11 +124,51 @@ def test_peers_skips_libraries_that_are_not_installed(tmp_path, monkeypatch):
 
     real = importlib.util.find_spec
     monkeypatch.setattr(
-        importlib.util, "find_spec", lambda name, *a: None if name in peers.PEERS else real(name, *a)
+        importlib.util,
+        "find_spec",
+        lambda name, *a: None if name in peers.PEER_MODULES.values() else real(name, *a),
     )
     lines: list[str] = []
     summary = peers.run_peers(tmp_path, experiments=2, progress=False, log=lines.append)
     assert summary["skipped"] == list(peers.PEERS)
     assert set(summary["methods"]) == set(sp.METHODS)
     assert any("ikpy is not installed" in line for line in lines)
-    assert "Not installed, skipped: ikpy, pybullet." in (tmp_path / "peers.md").read_text()
+    assert any("blender is not installed, skipped (pip install bpy" in line for line in lines)
+    assert "Not installed, skipped: ikpy, pybullet, blender." in (tmp_path / "peers.md").read_text()
+
+
+def test_blender_pose_is_the_arm_of_the_angles_read_back():
+    """Blender's posed hand is where our forward kinematics puts the angles read back from its
+    bones (an independent check of the conversion), the bones keep their lengths and stay
+    connected, the elbow stays within its range, the hand ends no farther from the target than
+    it started, and a task solved again after others gives the same angles (tasks are
+    independent)."""
+    bpy = pytest.importorskip("bpy", reason="bpy (Blender as a Python module) is not installed")
+    import numpy as np
+
+    from sketchpose.bench import peers
+    from sketchpose.bench.experiments import make_experiments, rotate
+
+    actor = sp.Actor.default()
+    arm = [e for e in make_experiments(actor, 60, 0) if e.chain_name == "arm"][:6]
+    tasks = [peers.ArmTask(actor, e) for e in arm]
+    peers.blender_reset()
+    solved = []
+    for task in tasks:
+        angles = peers._blender_solver(task)()
+        bones = bpy.data.objects["arm"].pose.bones
+        upper, fore = bones["upper"], bones["fore"]
+        hand = task.base_p + rotate(task.base_q, np.array(fore.tail))
+        np.testing.assert_allclose(hand, task.effector_world(angles), atol=1e-5)
+        np.testing.assert_allclose(upper.head, np.zeros(3), atol=1e-6)
+        np.testing.assert_allclose(upper.tail, fore.head, atol=1e-6)
+        assert (upper.tail - upper.head).length == pytest.approx(np.linalg.norm(task.fore_offset), abs=1e-5)
+        assert (fore.tail - fore.head).length == pytest.approx(np.linalg.norm(task.hand_offset), abs=1e-5)
+        lo, hi = task.hinge_range
+        assert lo - 1e-4 <= angles[3] <= hi + 1e-4
+        start = task.effector_world(np.array(task.start))
+        target = task.base_p + rotate(task.base_q, task.target)
+        assert np.linalg.norm(hand - target) <= np.linalg.norm(start - target) + 1e-6
+        solved.append(angles)
+    assert any(task.success(a) for task, a in zip(tasks, solved, strict=True))
+    np.testing.assert_allclose(peers._blender_solver(tasks[0])(), solved[0], atol=1e-6)

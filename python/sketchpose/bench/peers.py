@@ -1,5 +1,6 @@
 """``sketchpose bench peers``: the paper's arm tasks through widely used IK libraries (the
-optional ``bench`` extra: ikpy, pybullet) beside sketchpose's own methods, in the same run.
+optional ``bench`` extra: ikpy, pybullet; and Blender's IK through ``bpy``, installed apart)
+beside sketchpose's own methods, in the same run.
 
 The libraries solve to points, not rays, so they get the ray's point nearest the effector
 at the start (the closest-point method's target). Their arm is the same: the shoulder's
@@ -8,6 +9,13 @@ ball joint), the elbow hinge with its range. Their limits are boxes on those ang
 our cones, so only time per solve and success (the effector within the same threshold of
 the ray, by our forward kinematics of their angles) are compared. Times include each
 library's Python call; ours are given both inside Rust and as the Python call.
+
+Blender's arm is an armature of two connected bones, the upper arm (a ball joint: its twist
+limited as ours, about the bone; its swing free, as Blender's swing limit is an ellipse about
+the bone's rest direction and ours is a cone about a tilted axis) and the forearm (the hinge:
+locked to the bone's x axis, which is the hinge axis, within its range), with an IK
+constraint towards an empty. ``bpy`` is about 1 GB and for Python 3.11 only, so it is not in
+the ``bench`` extra.
 """
 
 from __future__ import annotations
@@ -30,7 +38,13 @@ from ..request import METHODS
 from .experiments import Experiment, make_experiments, qmul, rotate
 from .paper import MAX_ITERATIONS, TOLERANCE
 
-PEERS = ("ikpy", "pybullet")
+PEERS = ("ikpy", "pybullet", "blender")
+PEER_MODULES = {"ikpy": "ikpy", "pybullet": "pybullet", "blender": "bpy"}
+INSTALL = {
+    "ikpy": "pip install 'sketchpose[bench]'",
+    "pybullet": "pip install 'sketchpose[bench]'",
+    "blender": "pip install bpy: Blender as a Python module, about 1 GB, Python 3.11 only",
+}
 PYBULLET_DAMPING = 0.01
 """pybullet's jointDamping for the tuned call (its default call misses most targets)."""
 
@@ -65,6 +79,7 @@ class ArmTask:
         inv = self.base_q * np.array([-1, -1, -1, 1])
         self.fore_offset = np.asarray(actor.joints[fore]["offset"])
         self.hand_offset = np.asarray(actor.joints[e.effector]["offset"])
+        self.twist_range = tuple(actor.joints[arm]["limit"].get("twist", (-math.pi, math.pi)))
         limit = actor.joints[fore]["limit"]
         self.hinge_axis, self.hinge_range = np.asarray(limit["axis"]), tuple(limit["range"])
         self.start = [*_euler_xyz(e.start[arm]), self._hinge_angle(e.start[fore])]
@@ -189,6 +204,98 @@ def _pybullet_solver(task: ArmTask, client: int, folder: Path, tuned: bool) -> C
     return solve
 
 
+def _bone_rest(along: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """A Blender bone's rest rotation in the base frame (columns x, y, z): y along the bone,
+    x the given axis made perpendicular to it."""
+    y = along / np.linalg.norm(along)
+    x = x - y * np.dot(x, y)
+    x = x / np.linalg.norm(x)
+    return np.column_stack([x, y, np.cross(x, y)])
+
+
+def _blender_range(lo: float, hi: float) -> tuple[float, float]:
+    # Blender's IK limits hold the rest pose: its minimum is in [-pi, 0], its maximum in [0, pi].
+    return max(-math.pi, min(0.0, lo)), min(math.pi, max(0.0, hi))
+
+
+def _quat_from_matrix(m: np.ndarray) -> np.ndarray:
+    from mathutils import Matrix
+
+    w, x, y, z = Matrix(m.tolist()).to_quaternion()
+    return np.array([x, y, z, w])
+
+
+def blender_reset() -> None:
+    """Blender's empty factory state: no scene objects, no preferences, no add-ons."""
+    import bpy
+
+    bpy.ops.wm.read_factory_settings(use_empty=True)
+
+
+def _blender_solver(task: ArmTask) -> Callable[[], np.ndarray]:
+    """Blender's IK on an armature built for the task in the base frame: bones "upper"
+    (shoulder to elbow) and "fore" (elbow to hand), an IK constraint on "fore" towards the
+    empty "target". The previous task's objects are removed first."""
+    import bpy
+
+    for o in list(bpy.data.objects):
+        bpy.data.objects.remove(o)
+    for a in list(bpy.data.armatures):
+        bpy.data.armatures.remove(a)
+    if abs(np.dot(task.hinge_axis, task.hand_offset)) > 1e-9 * np.linalg.norm(task.hand_offset):
+        raise ValueError("blender: the elbow's hinge axis must be perpendicular to the forearm")
+    rig = bpy.data.objects.new("arm", bpy.data.armatures.new("arm"))
+    target = bpy.data.objects.new("target", None)
+    bpy.context.scene.collection.objects.link(rig)
+    bpy.context.scene.collection.objects.link(target)
+    bpy.context.view_layer.objects.active = rig
+    bpy.ops.object.mode_set(mode="EDIT")
+    parent = None
+    for name, head, offset in (
+        ("upper", np.zeros(3), task.fore_offset),
+        ("fore", task.fore_offset, task.hand_offset),
+    ):
+        bone = rig.data.edit_bones.new(name)
+        bone.head, bone.tail = head, head + offset
+        # The roll puts the bone's x on the hinge axis, so the forearm's hinge is its x.
+        bone.align_roll(_bone_rest(offset, task.hinge_axis)[:, 2])
+        bone.parent, bone.use_connect = parent, parent is not None
+        parent = bone
+    bpy.ops.object.mode_set(mode="OBJECT")
+    upper, fore = rig.pose.bones["upper"], rig.pose.bones["fore"]
+    upper_rest = np.array(rig.data.bones["upper"].matrix_local)[:3, :3]
+    fore_rest = np.array(rig.data.bones["fore"].matrix_local)[:3, :3]
+    upper.use_ik_limit_y = True
+    upper.ik_min_y, upper.ik_max_y = _blender_range(*task.twist_range)
+    fore.lock_ik_y = fore.lock_ik_z = True
+    fore.use_ik_limit_x = True
+    fore.ik_min_x, fore.ik_max_x = _blender_range(*task.hinge_range)
+    ik = fore.constraints.new("IK")
+    ik.target, ik.chain_count, ik.iterations = target, 2, MAX_ITERATIONS
+    # The start pose: a joint rotation S in the base frame is R S R^T in a bone of rest R.
+    a, b, c, elbow = task.start
+    shoulder = qmul(
+        qmul(_axis_angle(np.eye(3)[0], a), _axis_angle(np.eye(3)[1], b)), _axis_angle(np.eye(3)[2], c)
+    )
+    x, y, z, w = _quat_from_matrix(upper_rest.T @ _matrix(shoulder) @ upper_rest)
+    upper.rotation_quaternion = (w, x, y, z)
+    fore.rotation_quaternion = (math.cos(elbow / 2), math.sin(elbow / 2), 0.0, 0.0)
+
+    def solve() -> np.ndarray:
+        target.location = task.target
+        bpy.context.view_layer.update()
+        # Back to joint rotations: the shoulder M R^T, the elbow the rest relative to it.
+        s = np.array(upper.matrix)[:3, :3] @ upper_rest.T
+        h = s.T @ np.array(fore.matrix)[:3, :3] @ fore_rest.T
+        return np.array([*_euler_xyz(_quat_from_matrix(s)), task._hinge_angle(_quat_from_matrix(h))])
+
+    return solve
+
+
+def _matrix(q: np.ndarray) -> np.ndarray:
+    return np.column_stack([rotate(q, e) for e in np.eye(3)])
+
+
 def _timed(solve: Callable[[], Any], repeats: int = 3) -> tuple[Any, float]:
     times, out = [], None
     for _ in range(repeats):
@@ -209,10 +316,10 @@ def run_peers(
     not installed are skipped with a message."""
     if experiments < 1:
         raise ValueError(f"--experiments: must be at least 1, got {experiments}")
-    available = [p for p in PEERS if importlib.util.find_spec(p) is not None]
+    available = [p for p in PEERS if importlib.util.find_spec(PEER_MODULES[p]) is not None]
     for p in PEERS:
         if p not in available:
-            log(f"bench peers: {p} is not installed, skipped (pip install 'sketchpose[bench]')")
+            log(f"bench peers: {p} is not installed, skipped ({INSTALL[p]})")
     actor = Actor.default()
     # The arm tasks of `bench paper` with the same seed (every sixth experiment is an arm).
     arm = [e for e in make_experiments(actor, 6 * experiments, seed) if e.chain_name == "arm"][:experiments]
@@ -220,6 +327,7 @@ def run_peers(
         *METHODS,
         *(["ikpy"] if "ikpy" in available else []),
         *(["pybullet-default", "pybullet-tuned"] if "pybullet" in available else []),
+        *(["blender"] if "blender" in available else []),
     ]
     results: dict[str, list[dict[str, Any]]] = {n: [] for n in names}
     client = None
@@ -227,6 +335,8 @@ def run_peers(
         import pybullet as pb
 
         client = pb.connect(pb.DIRECT)
+    if "blender" in available:
+        blender_reset()
     with tempfile.TemporaryDirectory() as tmp:
         for e in tqdm(arm, desc="bench peers", unit="task", disable=not progress):
             task = ArmTask(actor, e)
@@ -246,6 +356,8 @@ def run_peers(
                 pb.resetSimulation(physicsClientId=client)
                 solvers["pybullet-default"] = _pybullet_solver(task, client, Path(tmp), tuned=False)
                 solvers["pybullet-tuned"] = _pybullet_solver(task, client, Path(tmp), tuned=True)
+            if "blender" in available:
+                solvers["blender"] = _blender_solver(task)
             for n, solve in solvers.items():
                 angles, t = _timed(solve)
                 results[n].append({"converged": task.success(angles), "time_us": t, "call_us": t})
@@ -283,7 +395,10 @@ def peers_report(summary: dict[str, Any]) -> str:
         f"effector within {TOLERANCE:g} x the arm's length of the ray, as for every method. sketchpose's "
         "times: inside Rust (median of 3) and the whole Python call; the libraries': their Python call "
         f"(median of 3). pybullet-tuned: jointDamping {PYBULLET_DAMPING}, {MAX_ITERATIONS} "
-        "iterations, the angles clamped to the limits afterwards.",
+        "iterations, the angles clamped to the limits afterwards. blender: Blender's IK constraint "
+        f"(its standard solver, {MAX_ITERATIONS} iterations) on a two-bone armature, the elbow locked to "
+        "its hinge within its range, the shoulder's twist limited and its swing free; a solve is setting the "
+        "target empty, one depsgraph update and reading the posed bones back.",
         "",
         "| method | success | time per solve, median / p95 (µs) | Python call, median (µs) |",
         "|---|---|---|---|",
@@ -295,4 +410,5 @@ def peers_report(summary: dict[str, Any]) -> str:
         )
     if summary["skipped"]:
         lines += ["", f"Not installed, skipped: {', '.join(summary['skipped'])}."]
+        lines += [f"- {p}: {INSTALL[p]}" for p in summary["skipped"]]
     return "\n".join(lines) + "\n"

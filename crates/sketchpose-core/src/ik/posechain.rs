@@ -7,13 +7,13 @@
 //! the joint's limits, the sub-chain below is searched recursively, and the whole
 //! sub-chain is restored when the step did not reduce the error. Deviations from the
 //! paper: PoseChainTop starts from the current error, not infinity, and iterations stop
-//! once a pass no longer reduces it, so that the error never grows; and a search that
-//! stalls short of a ray within reach runs again, with the iterations left, trying the
-//! whole chain first. From a straight start the end-first order can let the hinge fold
-//! the limb towards a ray near its root, a local minimum it cannot leave. Trying the
-//! whole chain first always avoids that but moves the heavy root joints first: on the
-//! paper bench it raised PoseChain's mean work from 6.7 J to 11.2 J; the retry lifted
-//! success from 95.6 % to 97.6 % at the same work (`docs/performance.md`).
+//! once a pass no longer reduces it, so that the error never grows; and an end-first
+//! search that has not reached a ray within reach after `END_FIRST_PASSES` passes gives
+//! way to one trying the whole chain first, with the passes left. From a straight start
+//! the end-first order can let the hinge fold the limb towards a ray near its root, a
+//! local minimum it cannot leave. Trying the whole chain first always avoids that but
+//! moves the heavy root joints first: on the paper bench it raised PoseChain's mean work
+//! from 6.7 J to 11.2 J (`docs/performance.md`).
 //!
 //! Intermediate ("via") marks split the chain into stages posed root first; in a later
 //! stage the joint above the placed via mark may also swivel about the axis through it,
@@ -37,6 +37,11 @@ type PerJoint<T> = SmallVec<[T; 8]>;
 /// the via-mark swivel's scan. 6 fit the demo's via-mark limbs no better than 3 and cost
 /// 1.4 times as much; 1 (no scan) fit them worse (a foot 10 px off instead of 0.1 px).
 const SWING_STEPS: usize = 3;
+
+/// Passes of the end-first search before the whole chain is tried first instead (when the
+/// ray is within reach): 5 kept the paper bench's work (6.9 J against 6.7 J with no limit)
+/// and brought the rest-pose arm bench's 95th percentile back from 41 passes to 6.
+const END_FIRST_PASSES: usize = 5;
 
 /// A pass that lowers a stage's error by less than this fraction ends the stage.
 const STALL: f64 = 1e-3;
@@ -93,9 +98,9 @@ pub fn pose_limb(
 /// [`pose_limb`] with the start's frames precomputed, taking the branches in `prefix` at
 /// the first two-way choices and the better candidate after them. With `root_first` given,
 /// one search in that order (to follow an earlier outcome's branches). Without it, the
-/// search runs end first and, when that stops short of a ray within the chain's reach
-/// before the iteration cap, again with the whole chain tried first and the iterations
-/// left; the better of the two is kept (with the iterations of both).
+/// search runs end first; when the effector's ray is within the chain's reach and that
+/// has not reached it after [`END_FIRST_PASSES`] passes, the whole chain is tried first
+/// with the passes left, and the better of the two is kept (with the passes of both).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn search(
     skeleton: &Skeleton,
@@ -108,6 +113,16 @@ pub(crate) fn search(
     prefix: &[u8],
     root_first: Option<bool>,
 ) -> LimbOutcome {
+    let effector = goals
+        .iter()
+        .find(|g| g.joint == chain.effector)
+        .expect("the effector is a goal");
+    let root_at = Point3::from(world_from_joint[chain.joints[0]].translation.vector);
+    let reachable = camera
+        .ray(&effector.pixel)
+        .distance_squared(&root_at)
+        .sqrt()
+        <= chain.length(skeleton);
     let run = |root_first, max_iterations| {
         let options = SolverOptions {
             max_iterations,
@@ -123,19 +138,23 @@ pub(crate) fn search(
             &options,
             prefix,
             root_first,
+            reachable,
         )
     };
     if let Some(order) = root_first {
-        return run(order, options.max_iterations).0;
+        return run(order, options.max_iterations);
     }
-    let (end_first, retry) = run(false, options.max_iterations);
+    if !reachable {
+        return run(false, options.max_iterations);
+    }
+    let end_first = run(false, options.max_iterations.min(END_FIRST_PASSES));
     let left = options.max_iterations.saturating_sub(end_first.iterations);
-    if !retry || left == 0 {
+    if end_first.converged || left == 0 {
         return end_first;
     }
-    // The second order gets the iterations the first left, so that a capped search is
-    // the same search stopped early.
-    let (mut root_first, _) = run(true, left);
+    // The second order gets the passes the first left, so that a capped search is the
+    // same search stopped early.
+    let mut root_first = run(true, left);
     root_first.iterations += end_first.iterations;
     if root_first.converged || root_first.error_m < end_first.error_m {
         root_first
@@ -148,8 +167,8 @@ pub(crate) fn search(
 }
 
 /// One search; with `root_first` its first pass tries the whole chain before the
-/// sub-chains from the end up. Also says whether another order could help: the effector
-/// missed a ray within the chain's reach.
+/// sub-chains from the end up. `reachable`: the effector's ray passes within the chain's
+/// reach of its root.
 #[allow(clippy::too_many_arguments)]
 fn search_once(
     skeleton: &Skeleton,
@@ -161,7 +180,8 @@ fn search_once(
     options: &SolverOptions,
     prefix: &[u8],
     root_first: bool,
-) -> (LimbOutcome, bool) {
+    reachable: bool,
+) -> LimbOutcome {
     let mut limb = Limb::new(
         skeleton,
         start,
@@ -188,11 +208,10 @@ fn search_once(
         iterations += limb.run_stage(&stages, stage, options.max_iterations);
     }
     let (depth, ray) = *stages.last().expect("the effector is a goal");
-    let within_reach = ray.distance_squared(&limb.p[0]).sqrt() <= limb.reach();
     // Via marks guide the limb; when holding them keeps the effector off its ray (a
     // sketch's proportions), the whole chain is posed for the effector alone, and kept
     // if that reaches the ray; a ray beyond the chain's reach never is.
-    if stages.len() > 1 && ray.distance_squared(&limb.p[depth]) >= limb.threshold2 && within_reach {
+    if stages.len() > 1 && ray.distance_squared(&limb.p[depth]) >= limb.threshold2 && reachable {
         let staged = limb.locals.clone();
         iterations += limb.run_stage(&[(depth, ray)], 0, options.max_iterations);
         if ray.distance_squared(&limb.p[depth]) >= limb.threshold2 {
@@ -205,17 +224,15 @@ fn search_once(
         .iter()
         .map(|(d, _, g)| (camera.project(&limb.p[*d]) - g.pixel).norm())
         .fold(0.0, f64::max);
-    let converged = error2 < limb.threshold2;
-    let outcome = LimbOutcome {
-        converged,
+    LimbOutcome {
+        converged: error2 < limb.threshold2,
         local_rotations: limb.locals.to_vec(),
         iterations,
         error_m: error2.sqrt(),
         error_px,
         decisions: limb.decisions.to_vec(),
         root_first,
-    };
-    (outcome, !converged && within_reach)
+    }
 }
 
 /// The depth-mirrored counterpart of a posed limb: its root turned so that the first goal
@@ -335,11 +352,6 @@ impl<'a> Limb<'a> {
         }
         let m = self.locals.len();
         self.p[m] = self.p[m - 1] + self.w[m - 1] * self.offsets[m];
-    }
-
-    /// The farthest the effector can be from the chain's root.
-    fn reach(&self) -> f64 {
-        self.offsets[1..].iter().map(|o| o.norm()).sum()
     }
 
     fn parent_rotation(&self, k: usize) -> UnitQuaternion<f64> {
@@ -468,7 +480,7 @@ impl<'a> Limb<'a> {
         // one the projection changes least.
         let mut best = (first.0, first.0.angle_to(&self.wanted(k, &minimal)));
         for i in 1..=2 * SWING_STEPS {
-            // +30, -30, +60, -60, ... degrees: nearest to the minimal turn first.
+            // +60, -60, +120, -120, ... degrees: nearest to the minimal turn first.
             let magnitude = std::f64::consts::PI * i.div_ceil(2) as f64 / SWING_STEPS as f64;
             let psi = if i % 2 == 1 { magnitude } else { -magnitude };
             let turn = UnitQuaternion::from_axis_angle(&axis, psi) * minimal;

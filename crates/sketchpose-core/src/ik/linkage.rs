@@ -1,5 +1,6 @@
-//! The working state the baselines share: a chain's local rotations, the positions they
-//! give, the limit projection after every update, and the common stopping rule.
+//! The working state PoseChain and the baselines share: a chain's local rotations and the
+//! positions they give; for the baselines, the limit projection after every update and their
+//! common stopping rule.
 
 use super::chain::{Chain, Goal};
 use super::posechain::LimbOutcome;
@@ -8,34 +9,49 @@ use crate::camera::{Camera, Ray};
 use crate::limits::JointLimit;
 use crate::skeleton::{Pose, Skeleton};
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
+use smallvec::SmallVec;
 
 /// An iteration that lowers the method's objective by less than this fraction ends the
 /// solve (PoseChain's stall rule).
 const STALL: f64 = 1e-3;
 
-/// A chain's joints, root first, with their rotations and world positions.
+/// Per-joint storage of a chain, inline for chains of up to eight joints.
+pub(crate) type PerJoint<T> = SmallVec<[T; 8]>;
+
+/// A chain's joints, root first, with their rotations and world positions: the working
+/// state of PoseChain and of the baselines.
 pub(crate) struct Linkage<'a> {
-    base: Isometry3<f64>,
+    /// The frame of the chain root's parent (the model's frame for the skeleton's root).
+    pub(crate) base: Isometry3<f64>,
     /// Offsets of the chain joints and, last, of the effector.
-    offsets: Vec<Vector3<f64>>,
-    rest: Vec<UnitQuaternion<f64>>,
-    bones: Vec<Unit<Vector3<f64>>>,
-    pub(crate) limits: Vec<&'a JointLimit>,
-    pub(crate) locals: Vec<UnitQuaternion<f64>>,
+    pub(crate) offsets: PerJoint<Vector3<f64>>,
+    pub(crate) rest: PerJoint<UnitQuaternion<f64>>,
+    pub(crate) bones: PerJoint<Unit<Vector3<f64>>>,
+    pub(crate) limits: PerJoint<&'a JointLimit>,
+    pub(crate) locals: PerJoint<UnitQuaternion<f64>>,
     /// Positions of the chain joints and, last, of the effector.
-    pub(crate) p: Vec<Point3<f64>>,
+    pub(crate) p: PerJoint<Point3<f64>>,
     /// World rotations of the chain joints.
-    pub(crate) w: Vec<UnitQuaternion<f64>>,
+    pub(crate) w: PerJoint<UnitQuaternion<f64>>,
 }
 
 impl<'a> Linkage<'a> {
     pub(crate) fn new(skeleton: &'a Skeleton, start: &Pose, chain: &Chain) -> Self {
-        let frames = skeleton.forward(start);
+        Self::with_frames(skeleton, start, &skeleton.forward(start), chain)
+    }
+
+    /// [`Linkage::new`] with the start's frames (`world_from_joint`) already computed.
+    pub(crate) fn with_frames(
+        skeleton: &'a Skeleton,
+        start: &Pose,
+        world_from_joint: &[Isometry3<f64>],
+        chain: &Chain,
+    ) -> Self {
         let joint = |j: usize| skeleton.joint(j);
         let base = joint(chain.joints[0])
             .parent
-            .map_or(start.world_from_model, |p| frames[p]);
-        let mut offsets: Vec<_> = chain.joints.iter().map(|&j| joint(j).offset).collect();
+            .map_or(start.world_from_model, |p| world_from_joint[p]);
+        let mut offsets: PerJoint<_> = chain.joints.iter().map(|&j| joint(j).offset).collect();
         offsets.push(joint(chain.effector).offset);
         let m = chain.joints.len();
         let mut linkage = Linkage {
@@ -53,8 +69,8 @@ impl<'a> Linkage<'a> {
                 .iter()
                 .map(|&j| start.local_rotations[j])
                 .collect(),
-            p: vec![Point3::origin(); m + 1],
-            w: vec![UnitQuaternion::identity(); m],
+            p: smallvec::smallvec![Point3::origin(); m + 1],
+            w: smallvec::smallvec![UnitQuaternion::identity(); m],
         };
         linkage.forward_from(0);
         linkage
@@ -163,7 +179,7 @@ pub(crate) fn iterate(
         .map(|(d, pixel)| (camera.project(&linkage.p[d]) - pixel).norm())
         .fold(0.0, f64::max);
     LimbOutcome {
-        local_rotations: linkage.locals,
+        local_rotations: linkage.locals.to_vec(),
         converged: error2 < threshold2,
         iterations,
         error_m: error2.sqrt(),

@@ -21,17 +21,15 @@
 
 use super::chain::{Chain, Goal};
 use super::circle::nearest_angles;
+use super::linkage::{Linkage, PerJoint};
 use super::SolverOptions;
 use crate::camera::{Camera, Ray};
 use crate::limits::clamp_angle;
 use crate::limits::JointLimit;
 use crate::math::{rotation_between, twist_angle, wrap_angle};
 use crate::skeleton::{Pose, Skeleton};
-use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion};
 use smallvec::SmallVec;
-
-/// Per-joint storage of a chain, inline for chains of up to eight joints.
-type PerJoint<T> = SmallVec<[T; 8]>;
 
 /// Steps per half turn when a joint's turn is scanned because the limits clamp it, and of
 /// the via-mark swivel's scan. 6 fit the demo's via-mark limbs no better than 3 and cost
@@ -211,22 +209,23 @@ fn search_once(
     // Via marks guide the limb; when holding them keeps the effector off its ray (a
     // sketch's proportions), the whole chain is posed for the effector alone, and kept
     // if that reaches the ray; a ray beyond the chain's reach never is.
-    if stages.len() > 1 && ray.distance_squared(&limb.p[depth]) >= limb.threshold2 && reachable {
-        let staged = limb.locals.clone();
+    if stages.len() > 1 && ray.distance_squared(&limb.link.p[depth]) >= limb.threshold2 && reachable
+    {
+        let staged = limb.link.locals.clone();
         iterations += limb.run_stage(&[(depth, ray)], 0, options.max_iterations);
-        if ray.distance_squared(&limb.p[depth]) >= limb.threshold2 {
-            limb.locals = staged;
-            limb.forward_from(0);
+        if ray.distance_squared(&limb.link.p[depth]) >= limb.threshold2 {
+            limb.link.locals = staged;
+            limb.link.forward_from(0);
         }
     }
-    let error2 = ray.distance_squared(&limb.p[depth]);
+    let error2 = ray.distance_squared(&limb.link.p[depth]);
     let error_px = staged
         .iter()
-        .map(|(d, _, g)| (camera.project(&limb.p[*d]) - g.pixel).norm())
+        .map(|(d, _, g)| (camera.project(&limb.link.p[*d]) - g.pixel).norm())
         .fold(0.0, f64::max);
     LimbOutcome {
         converged: error2 < limb.threshold2,
-        local_rotations: limb.locals.to_vec(),
+        local_rotations: limb.link.locals.to_vec(),
         iterations,
         error_m: error2.sqrt(),
         error_px,
@@ -256,14 +255,14 @@ pub(crate) fn mirrored(
         .filter_map(|g| chain.depth_of(g.joint).map(|d| (d, g.pixel)))
         .min_by_key(|g| g.0)?;
     let ray = camera.ray(&pixel);
-    let here = limb.p[depth];
-    let crossings = sphere_points(&limb.p[0], &here, &ray);
+    let here = limb.link.p[depth];
+    let crossings = sphere_points(&limb.link.p[0], &here, &ray);
     if crossings.len() < 2 {
         return None;
     }
     let other = crossings
         .into_iter()
-        .filter(|s| (s - here).norm() > 1e-6 * (1.0 + (here - limb.p[0]).norm()))
+        .filter(|s| (s - here).norm() > 1e-6 * (1.0 + (here - limb.link.p[0]).norm()))
         .max_by(|a, b| (a - here).norm().total_cmp(&(b - here).norm()))?;
     posed.local_rotations[chain.joints[0]] = limb.feasible_turn(0, depth, &other).0;
     Some(posed)
@@ -271,17 +270,7 @@ pub(crate) fn mirrored(
 
 /// The chain's working state: local rotations and the positions they give.
 struct Limb<'a> {
-    base: Isometry3<f64>,
-    /// Offsets of the chain joints and, last, of the effector.
-    offsets: PerJoint<Vector3<f64>>,
-    rest: PerJoint<UnitQuaternion<f64>>,
-    bones: PerJoint<Unit<Vector3<f64>>>,
-    limits: PerJoint<&'a JointLimit>,
-    locals: PerJoint<UnitQuaternion<f64>>,
-    /// Positions of the chain joints and, last, of the effector.
-    p: PerJoint<Point3<f64>>,
-    /// World rotations of the chain joints.
-    w: PerJoint<UnitQuaternion<f64>>,
+    link: Linkage<'a>,
     saved: PerJoint<UnitQuaternion<f64>>,
     threshold2: f64,
     prefix: &'a [u8],
@@ -298,89 +287,36 @@ impl<'a> Limb<'a> {
         tolerance: f64,
         prefix: &'a [u8],
     ) -> Self {
-        let root = chain.joints[0];
-        let base = skeleton
-            .joint(root)
-            .parent
-            .map_or(start.world_from_model, |p| world_from_joint[p]);
-        let joint = |j: usize| skeleton.joint(j);
-        let mut offsets: PerJoint<_> = chain.joints.iter().map(|&j| joint(j).offset).collect();
-        offsets.push(joint(chain.effector).offset);
-        let m = chain.joints.len();
-        let mut limb = Limb {
-            base,
-            offsets,
-            rest: chain
-                .joints
-                .iter()
-                .map(|&j| joint(j).rest_rotation)
-                .collect(),
-            bones: chain.joints.iter().map(|&j| *skeleton.bone(j)).collect(),
-            limits: chain.joints.iter().map(|&j| &joint(j).limit).collect(),
-            locals: chain
-                .joints
-                .iter()
-                .map(|&j| start.local_rotations[j])
-                .collect(),
-            p: smallvec::smallvec![Point3::origin(); m + 1],
-            w: smallvec::smallvec![UnitQuaternion::identity(); m],
+        Limb {
+            link: Linkage::with_frames(skeleton, start, world_from_joint, chain),
             saved: PerJoint::new(),
             threshold2: (tolerance * chain.length(skeleton)).powi(2),
             prefix,
             decisions: SmallVec::new(),
             root_first: false,
-        };
-        limb.forward_from(0);
-        limb
-    }
-
-    fn forward_from(&mut self, k: usize) {
-        for i in k..self.locals.len() {
-            let (pos, rot) = if i == 0 {
-                (
-                    self.base * Point3::from(self.offsets[0]),
-                    self.base.rotation,
-                )
-            } else {
-                (
-                    self.p[i - 1] + self.w[i - 1] * self.offsets[i],
-                    self.w[i - 1],
-                )
-            };
-            self.p[i] = pos;
-            self.w[i] = rot * self.locals[i];
-        }
-        let m = self.locals.len();
-        self.p[m] = self.p[m - 1] + self.w[m - 1] * self.offsets[m];
-    }
-
-    fn parent_rotation(&self, k: usize) -> UnitQuaternion<f64> {
-        if k == 0 {
-            self.base.rotation
-        } else {
-            self.w[k - 1]
         }
     }
 
     /// The local rotation of joint `k` after turning it by `world_turn` about its own
     /// position, before any limit.
     fn wanted(&self, k: usize, world_turn: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
-        let wp = self.parent_rotation(k);
-        wp.inverse() * world_turn * wp * self.locals[k]
+        let wp = self.link.parent_rotation(k);
+        wp.inverse() * world_turn * wp * self.link.locals[k]
     }
 
     /// The local rotation of joint `k` after turning it by `world_turn` about its own
     /// position, projected onto its limits, and whether the projection changed it.
     fn turned(&self, k: usize, world_turn: &UnitQuaternion<f64>) -> (UnitQuaternion<f64>, bool) {
         let wanted = self.wanted(k, world_turn);
-        let delta = self.rest[k].inverse() * wanted;
-        let projected = self.rest[k] * self.limits[k].project(&delta, &self.bones[k]);
+        let delta = self.link.rest[k].inverse() * wanted;
+        let projected =
+            self.link.rest[k] * self.link.limits[k].project(&delta, &self.link.bones[k]);
         (projected, crate::math::differ(&projected, &wanted))
     }
 
     fn set(&mut self, k: usize, local: UnitQuaternion<f64>) {
-        self.locals[k] = local;
-        self.forward_from(k);
+        self.link.locals[k] = local;
+        self.link.forward_from(k);
     }
 
     /// The branch to take at the next two-way choice.
@@ -392,15 +328,18 @@ impl<'a> Limb<'a> {
 
     /// Step 9-12 of PoseChain: turn joint `k` so the effector at `p[hi]` nears `ray`.
     fn step(&mut self, k: usize, hi: usize, ray: &Ray) {
-        let candidates: SmallVec<[(UnitQuaternion<f64>, bool); 2]> = match self.limits[k] {
+        let candidates: SmallVec<[(UnitQuaternion<f64>, bool); 2]> = match self.link.limits[k] {
             JointLimit::Fixed => return,
             JointLimit::Hinge(h) => {
                 let axis = Unit::new_normalize(
-                    self.parent_rotation(k) * (self.rest[k] * h.axis.into_inner()),
+                    self.link.parent_rotation(k) * (self.link.rest[k] * h.axis.into_inner()),
                 );
                 // A turn about the hinge's own axis only changes its angle: clamp that.
-                let angle = twist_angle(&(self.rest[k].inverse() * self.locals[k]), &h.axis);
-                nearest_angles(&self.p[k], &axis, &self.p[hi], ray)
+                let angle = twist_angle(
+                    &(self.link.rest[k].inverse() * self.link.locals[k]),
+                    &h.axis,
+                );
+                nearest_angles(&self.link.p[k], &axis, &self.link.p[hi], ray)
                     .iter()
                     .map(|(t, _)| {
                         let wanted = wrap_angle(angle + t);
@@ -411,26 +350,28 @@ impl<'a> Limb<'a> {
                             wanted
                         };
                         (
-                            self.rest[k] * UnitQuaternion::from_axis_angle(&h.axis, at),
+                            self.link.rest[k] * UnitQuaternion::from_axis_angle(&h.axis, at),
                             clamped,
                         )
                     })
                     .collect()
             }
-            JointLimit::Free | JointLimit::Ball(_) => sphere_points(&self.p[k], &self.p[hi], ray)
-                .iter()
-                .map(|s| self.feasible_turn(k, hi, s))
-                .collect(),
+            JointLimit::Free | JointLimit::Ball(_) => {
+                sphere_points(&self.link.p[k], &self.link.p[hi], ray)
+                    .iter()
+                    .map(|s| self.feasible_turn(k, hi, s))
+                    .collect()
+            }
         };
         if candidates.is_empty() {
             return;
         }
-        let current = self.locals[k];
+        let current = self.link.locals[k];
         let mut scored: SmallVec<[(UnitQuaternion<f64>, bool, f64); 2]> = candidates
             .into_iter()
             .map(|(local, clamped)| {
                 self.set(k, local);
-                (local, clamped, ray.distance_squared(&self.p[hi]))
+                (local, clamped, ray.distance_squared(&self.link.p[hi]))
             })
             .collect();
         // Lower error first; on a tie (equal to rounding, as for the mirror-image minima
@@ -468,12 +409,15 @@ impl<'a> Limb<'a> {
         hi: usize,
         target: &Point3<f64>,
     ) -> (UnitQuaternion<f64>, bool) {
-        let minimal = rotation_between(&(self.p[hi] - self.p[k]), &(target - self.p[k]));
+        let minimal = rotation_between(
+            &(self.link.p[hi] - self.link.p[k]),
+            &(target - self.link.p[k]),
+        );
         let first = self.turned(k, &minimal);
         if !first.1 {
             return first;
         }
-        let Some(axis) = Unit::try_new(target - self.p[k], 1e-12) else {
+        let Some(axis) = Unit::try_new(target - self.link.p[k], 1e-12) else {
             return first;
         };
         // Only the limits are evaluated here (no kinematics): among clamped members, the
@@ -505,9 +449,9 @@ impl<'a> Limb<'a> {
             return false;
         }
         let mark = self.saved.len();
-        self.saved.extend_from_slice(&self.locals[k..hi]);
+        self.saved.extend_from_slice(&self.link.locals[k..hi]);
         self.step(k, hi, ray);
-        let mut local_error = ray.distance_squared(&self.p[hi]);
+        let mut local_error = ray.distance_squared(&self.link.p[hi]);
         if self.pose_chain(k + 1, hi, ray, &mut local_error) {
             self.saved.truncate(mark);
             return true;
@@ -517,9 +461,9 @@ impl<'a> Limb<'a> {
         } else {
             // Restore the whole sub-chain, not only its root, so the children stay consistent.
             for (i, q) in self.saved[mark..].iter().enumerate() {
-                self.locals[k + i] = *q;
+                self.link.locals[k + i] = *q;
             }
-            self.forward_from(k);
+            self.link.forward_from(k);
         }
         self.saved.truncate(mark);
         false
@@ -529,7 +473,7 @@ impl<'a> Limb<'a> {
     fn total_error(&self, stages: &[(usize, Ray)], stage: usize) -> f64 {
         stages[..=stage]
             .iter()
-            .map(|(d, ray)| ray.distance_squared(&self.p[*d]))
+            .map(|(d, ray)| ray.distance_squared(&self.link.p[*d]))
             .sum()
     }
 
@@ -542,7 +486,7 @@ impl<'a> Limb<'a> {
         let mut iterations = 0;
         let mut history: SmallVec<[f64; CREEP_PASSES]> = SmallVec::new();
         while iterations < max_iterations {
-            if ray.distance_squared(&self.p[hi]) < self.threshold2 {
+            if ray.distance_squared(&self.link.p[hi]) < self.threshold2 {
                 break;
             }
             let before = self.total_error(stages, stage);
@@ -569,7 +513,7 @@ impl<'a> Limb<'a> {
     /// Algorithm 2, PoseChainTop: sub-chains of `lo..hi` rooted ever higher, from
     /// end.parent up (after the whole chain first when `root_first` asks for it).
     fn pass(&mut self, lo: usize, hi: usize, ray: &Ray) {
-        let mut error = ray.distance_squared(&self.p[hi]);
+        let mut error = ray.distance_squared(&self.link.p[hi]);
         if std::mem::take(&mut self.root_first) && self.pose_chain(lo, hi, ray, &mut error) {
             return;
         }
@@ -599,15 +543,16 @@ impl<'a> Limb<'a> {
         before: f64,
         scan_circle: bool,
     ) {
-        let Some(axis) = Unit::try_new(self.p[anchor] - self.p[j], 1e-12) else {
+        let Some(axis) = Unit::try_new(self.link.p[anchor] - self.link.p[j], 1e-12) else {
             return;
         };
-        let saved: PerJoint<UnitQuaternion<f64>> = self.locals[j..hi].iter().copied().collect();
+        let saved: PerJoint<UnitQuaternion<f64>> =
+            self.link.locals[j..hi].iter().copied().collect();
         let restore = |limb: &mut Self| {
-            limb.locals[j..hi].copy_from_slice(&saved);
-            limb.forward_from(j);
+            limb.link.locals[j..hi].copy_from_slice(&saved);
+            limb.link.forward_from(j);
         };
-        let minima = nearest_angles(&self.p[j], &axis, &self.p[hi], ray);
+        let minima = nearest_angles(&self.link.p[j], &axis, &self.link.p[hi], ray);
         let scan = (1..2 * SWING_STEPS)
             .map(|i| std::f64::consts::PI * (i as f64 / SWING_STEPS as f64 - 1.0));
         let mut best: Option<(UnitQuaternion<f64>, f64)> = None;

@@ -16,7 +16,7 @@ from typing import Any, NoReturn
 
 import numpy as np
 
-from . import __version__, render
+from . import __version__
 from .api import Actor, PoseResult, pose
 from .atomic import write_json_atomic
 from .demo import DEMO_DIR, demo_request
@@ -61,6 +61,8 @@ def write_outputs(
     """Writes result.json, overlay.png, views.png and ``pose.<fmt>`` for each of
     ``formats`` (the best solution) into ``out``: all are rendered into a scratch folder
     first and moved into place only when every one succeeded. Returns the paths."""
+    from . import render  # matplotlib loads only for the commands that draw
+
     out.mkdir(parents=True, exist_ok=True)
     scratch = Path(tempfile.mkdtemp(prefix=".sketchpose-", dir=out))
     try:

@@ -96,9 +96,10 @@ pub fn pose_limb(
 /// [`pose_limb`] with the start's frames precomputed, taking the branches in `prefix` at
 /// the first two-way choices and the better candidate after them. With `root_first` given,
 /// one search in that order (to follow an earlier outcome's branches). Without it, the
-/// search runs end first; when the effector's ray is within the chain's reach and that
-/// has not reached it after [`END_FIRST_PASSES`] passes, the whole chain is tried first
-/// with the passes left, and the better of the two is kept (with the passes of both).
+/// search runs end first, each stage capped at [`END_FIRST_PASSES`] passes; when the
+/// effector's ray is within the chain's reach and that has not reached it, the whole chain
+/// is tried first with the passes left, and the better of the two is kept (with the passes
+/// of both).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn search(
     skeleton: &Skeleton,

@@ -21,9 +21,12 @@ from __future__ import annotations
 import contextlib
 import json
 import logging
+import re
 import secrets
 import shutil
 import socket
+import subprocess
+import sys
 import tempfile
 import threading
 from collections.abc import Iterator
@@ -391,6 +394,25 @@ def serve_in_thread(app: ASGIApp | None = None, host: str = "127.0.0.1", port: i
         server.should_exit = True
         thread.join(timeout=10)
         sock.close()
+
+
+@contextlib.contextmanager
+def serve_in_process() -> Iterator[str]:
+    """``sketchpose serve --port 0`` as a user runs it, in a child process (so that clients
+    in this one do not share its GIL); yields the URL it prints."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "sketchpose", "serve", "--port", "0"], stdout=subprocess.PIPE, text=True
+    )
+    try:
+        assert proc.stdout is not None
+        line = proc.stdout.readline()
+        match = re.search(r"http://127\.0\.0\.1:\d+/", line)
+        if not match:
+            raise RuntimeError(f"sketchpose serve printed {line!r}")
+        yield match.group(0)
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)
 
 
 def bind(host: str, port: int) -> socket.socket:

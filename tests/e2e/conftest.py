@@ -4,9 +4,6 @@ driven by playwright (no browser is downloaded). Screenshots go to out/e2e/."""
 from __future__ import annotations
 
 import json
-import re
-import subprocess
-import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -14,7 +11,7 @@ from typing import Any
 
 import pytest
 
-from sketchpose.server import WEBAPP_DIR
+from sketchpose.server import WEBAPP_DIR, serve_in_process
 
 CHROMIUM = Path("/usr/bin/chromium")
 ROOT = Path(__file__).resolve().parents[2]
@@ -27,18 +24,8 @@ def server_url() -> Iterator[str]:
     would share the GIL with playwright and its timings would mean little)."""
     if not (WEBAPP_DIR / "index.html").is_file():
         pytest.skip("the web app is not built (make install builds it)")
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "sketchpose", "serve", "--port", "0"], stdout=subprocess.PIPE, text=True
-    )
-    try:
-        assert proc.stdout is not None
-        line = proc.stdout.readline()
-        match = re.search(r"http://127\.0\.0\.1:\d+/", line)
-        assert match, f"serve printed {line!r}"
-        yield match.group(0)
-    finally:
-        proc.terminate()
-        proc.wait(timeout=30)
+    with serve_in_process() as url:
+        yield url
 
 
 @pytest.fixture(scope="session")

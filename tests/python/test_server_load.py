@@ -8,15 +8,12 @@ from __future__ import annotations
 import asyncio
 import copy
 import json
-import re
-import subprocess
-import sys
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
 
 import httpx
+
+from sketchpose.server import serve_in_process
 
 CLIENTS = 50
 REQUESTS = 2000
@@ -42,24 +39,6 @@ async def _run(url: str, body: bytes) -> tuple[list[float], list[str]]:
     return latencies, failures
 
 
-@contextmanager
-def _server() -> Iterator[str]:
-    """``sketchpose serve --port 0`` in its own process (so the clients do not share its GIL);
-    yields the URL it prints."""
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "sketchpose", "serve", "--port", "0"], stdout=subprocess.PIPE, text=True
-    )
-    try:
-        assert proc.stdout is not None
-        line = proc.stdout.readline()
-        match = re.search(r"http://127\.0\.0\.1:\d+/", line)
-        assert match, f"serve printed {line!r}"
-        yield match.group(0)
-    finally:
-        proc.terminate()
-        proc.wait(timeout=30)
-
-
 def _percentile(sorted_values: list[float], q: float) -> float:
     return sorted_values[min(len(sorted_values) - 1, int(q * len(sorted_values)))]
 
@@ -68,7 +47,7 @@ def test_fifty_clients_two_thousand_requests(demo_json: dict) -> None:
     req = copy.deepcopy(demo_json)
     req["image"].pop("path")
     req["solutions"] = 1
-    with _server() as url:
+    with serve_in_process() as url:
         t0 = time.perf_counter()
         latencies, failures = asyncio.run(_run(url, json.dumps(req).encode()))
         wall = time.perf_counter() - t0

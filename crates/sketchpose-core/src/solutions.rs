@@ -38,8 +38,8 @@ pub fn enumerate_limb(
     enumerate_limb_after(skeleton, start, chain, goals, camera, options, count, None)
 }
 
-/// [`enumerate_limb`] given its first solve, the plain [`crate::pose_limb`] from `start`,
-/// when that is already known (with its time, microseconds).
+/// [`enumerate_limb`] given its first solve, the plain [`crate::pose_limb`] from `start`
+/// with its work and time, when that is already known.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn enumerate_limb_after(
     skeleton: &Skeleton,
@@ -49,7 +49,7 @@ pub(crate) fn enumerate_limb_after(
     camera: &Camera,
     options: &SolverOptions,
     count: usize,
-    mut first: Option<(LimbOutcome, f64)>,
+    mut first: Option<LimbSolution>,
 ) -> Vec<LimbSolution> {
     let start_frames = skeleton.forward(start);
     let carried = skeleton.subtree(chain.joints[0]);
@@ -109,22 +109,25 @@ pub(crate) fn enumerate_limb_after(
             break;
         };
         solves += 1;
-        let (outcome, time_us) = first.take().unwrap_or_else(|| {
-            let clock = Instant::now();
-            let from = &roots[root];
-            let outcome = crate::ik::search(
-                skeleton,
-                from,
-                &skeleton.forward(from),
-                chain,
-                goals,
-                camera,
-                options,
-                &prefix,
-                order,
-            );
-            (outcome, clock.elapsed().as_secs_f64() * 1e6)
-        });
+        let (outcome, time_us, known_work) = first.take().map_or_else(
+            || {
+                let clock = Instant::now();
+                let from = &roots[root];
+                let outcome = crate::ik::search(
+                    skeleton,
+                    from,
+                    &skeleton.forward(from),
+                    chain,
+                    goals,
+                    camera,
+                    options,
+                    &prefix,
+                    order,
+                );
+                (outcome, clock.elapsed().as_secs_f64() * 1e6, None)
+            },
+            |f| (f.outcome, f.time_us, Some(f.work)),
+        );
         // Children: flip each choice made after the prefix; the deepest is explored first.
         for i in prefix.len()..outcome.decisions.len() {
             let mut child = outcome.decisions[..i].to_vec();
@@ -145,7 +148,7 @@ pub(crate) fn enumerate_limb_after(
                     roots.push(mirror);
                     stack.push((Vec::new(), roots.len() - 1, None));
                 }
-                let work = cost(&outcome);
+                let work = known_work.unwrap_or_else(|| cost(&outcome));
                 found.push(LimbSolution {
                     outcome,
                     work,
@@ -156,7 +159,7 @@ pub(crate) fn enumerate_limb_after(
             .as_ref()
             .is_none_or(|b| outcome.error_m < b.outcome.error_m)
         {
-            let work = cost(&outcome);
+            let work = known_work.unwrap_or_else(|| cost(&outcome));
             best_failure = Some(LimbSolution {
                 outcome,
                 work,

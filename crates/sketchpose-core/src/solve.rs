@@ -2,7 +2,7 @@
 //! every limb with its alternatives, and rank full-body combinations by work.
 
 use crate::error::Error;
-use crate::ik::{Chain, Goal, LimbOutcome, SolverOptions};
+use crate::ik::{Chain, Goal, SolverOptions};
 use crate::metrics::Work;
 use crate::orient::{orient, CameraModel, OrientOptions, Orientation};
 use crate::skeleton::{Pose, Skeleton};
@@ -164,9 +164,6 @@ pub fn solve_in_view(
         firsts
     } else {
         first_solves(skeleton, request, &limbs, &orientation)
-            .into_iter()
-            .map(|(limb, time_us, _)| (limb, time_us))
-            .collect()
     };
     let start = skeleton.rest_pose(orientation.world_from_model);
 
@@ -189,20 +186,7 @@ pub fn solve_in_view(
                     Some(first),
                 )
             } else {
-                let (outcome, time_us) = first;
-                let work = limb_work(
-                    skeleton,
-                    &start,
-                    &skeleton.forward(&start),
-                    &skeleton.subtree(chain.joints[0]),
-                    &chain,
-                    &outcome.local_rotations,
-                );
-                vec![LimbSolution {
-                    outcome,
-                    work,
-                    time_us,
-                }]
+                vec![first]
             },
             chain,
         })
@@ -274,21 +258,24 @@ type Limb = (usize, Chain, Vec<Goal>);
 /// those that fit the torso marks about as well as the best, the one whose limbs reach
 /// their marks with the least squared pixel error, then the least work, then the most
 /// upright. Returns its index and, per limb, the first solve (by the request's method)
-/// from the chosen start, with its time in microseconds: the search for alternatives starts
+/// from the chosen start, with its work and time: the search for alternatives starts
 /// from it, and it is a baseline method's only solve.
 fn choose_orientation(
     skeleton: &Skeleton,
     request: &Request,
     limbs: &[Limb],
     candidates: &[Orientation],
-) -> (usize, Vec<(LimbOutcome, f64)>) {
+) -> (usize, Vec<LimbSolution>) {
     let best_rms = candidates[0].rms_px;
     let n = request.orient.len() as f64;
     let score = |o: &Orientation| {
-        let posed = first_solves(skeleton, request, limbs, o);
-        let error2 = o.rms_px.powi(2) * n + posed.iter().map(|l| l.0.error_px.powi(2)).sum::<f64>();
-        let work: f64 = posed.iter().map(|l| l.2).sum();
-        let firsts: Vec<(LimbOutcome, f64)> = posed.into_iter().map(|(l, t, _)| (l, t)).collect();
+        let firsts = first_solves(skeleton, request, limbs, o);
+        let error2 = o.rms_px.powi(2) * n
+            + firsts
+                .iter()
+                .map(|l| l.outcome.error_px.powi(2))
+                .sum::<f64>();
+        let work: f64 = firsts.iter().map(|l| l.work.work_j).sum();
         let upright = (o.world_from_model.rotation * Vector3::y()).y;
         ((error2, work, upright), firsts)
     };
@@ -318,14 +305,14 @@ fn choose_orientation(
     (index, firsts)
 }
 
-/// Each limb posed once (by the request's method) from the rest pose placed by `o`: the
-/// outcome, its time in microseconds, and its work in joules.
+/// Each limb posed once (by the request's method) from the rest pose placed by `o`, with
+/// its work and time.
 fn first_solves(
     skeleton: &Skeleton,
     request: &Request,
     limbs: &[Limb],
     o: &Orientation,
-) -> Vec<(LimbOutcome, f64, f64)> {
+) -> Vec<LimbSolution> {
     let start = skeleton.rest_pose(o.world_from_model);
     let start_frames = skeleton.forward(&start);
     limbs
@@ -349,9 +336,12 @@ fn first_solves(
                 &carried,
                 chain,
                 &limb.local_rotations,
-            )
-            .work_j;
-            (limb, time_us, work)
+            );
+            LimbSolution {
+                outcome: limb,
+                work,
+                time_us,
+            }
         })
         .collect()
 }

@@ -65,6 +65,16 @@ impl JointLimit {
         }
     }
 
+    /// Whether [`Self::project`] leaves `delta` as it is (to about 1e-7 rad), without
+    /// projecting it.
+    pub fn admits(&self, delta: &UnitQuaternion<f64>, bone: &Unit<Vector3<f64>>) -> bool {
+        match self {
+            JointLimit::Free => true,
+            JointLimit::Ball(b) => b.admits(delta, bone),
+            _ => !crate::math::differ(&self.project(delta, bone), delta),
+        }
+    }
+
     /// Whether `delta` satisfies the limit within `tol` radians.
     pub fn contains(
         &self,
@@ -108,6 +118,14 @@ impl JointLimit {
 }
 
 impl BallLimit {
+    fn admits(&self, delta: &UnitQuaternion<f64>, bone: &Unit<Vector3<f64>>) -> bool {
+        let (swing, twist) = swing_twist(delta, bone);
+        let angle = twist_angle(&twist, bone);
+        angle >= self.twist[0]
+            && angle <= self.twist[1]
+            && self.ellipse_value(&self.chart(&(swing * bone.into_inner()))) <= 1.0
+    }
+
     fn project(
         &self,
         delta: &UnitQuaternion<f64>,

@@ -64,11 +64,20 @@ pub(crate) fn twist_angle(q: &UnitQuaternion<f64>, axis: &Unit<Vector3<f64>>) ->
     if along.abs() < 1e-15 && q.w.abs() < 1e-15 {
         return 0.0;
     }
-    wrap_angle(2.0 * along.atan2(q.w))
+    // q and -q are the same rotation: with w >= 0 the angle is already in [-pi, pi].
+    let (along, w) = if q.w < 0.0 {
+        (-along, -q.w)
+    } else {
+        (along, q.w)
+    };
+    wrap_angle(2.0 * along.atan2(w))
 }
 
 /// Wraps an angle to (-pi, pi].
 pub(crate) fn wrap_angle(a: f64) -> f64 {
+    if a > -PI && a <= PI {
+        return a;
+    }
     let r = a.rem_euclid(2.0 * PI);
     if r > PI {
         r - 2.0 * PI

@@ -209,6 +209,16 @@ impl Skeleton {
         out
     }
 
+    /// `world_from_joint` of joint `index` of `pose`, composed along its ancestors only.
+    pub fn world_from_joint(&self, pose: &Pose, index: usize) -> Isometry3<f64> {
+        let j = &self.joints[index];
+        let world_from_parent = j
+            .parent
+            .map_or(pose.world_from_model, |p| self.world_from_joint(pose, p));
+        world_from_parent
+            * Isometry3::from_parts(Translation3::from(j.offset), pose.local_rotations[index])
+    }
+
     /// Joint positions in the world for `pose`.
     pub fn positions(&self, pose: &Pose) -> Vec<Point3<f64>> {
         self.forward(pose)

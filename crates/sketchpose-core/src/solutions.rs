@@ -114,15 +114,7 @@ pub(crate) fn enumerate_limb_after(
                 let clock = Instant::now();
                 let from = &roots[root];
                 let outcome = crate::ik::search(
-                    skeleton,
-                    from,
-                    &skeleton.forward(from),
-                    chain,
-                    goals,
-                    camera,
-                    options,
-                    &prefix,
-                    order,
+                    skeleton, from, chain, goals, camera, options, &prefix, order,
                 );
                 (outcome, clock.elapsed().as_secs_f64() * 1e6, None)
             },

@@ -37,20 +37,12 @@ pub(crate) struct Linkage<'a> {
 
 impl<'a> Linkage<'a> {
     pub(crate) fn new(skeleton: &'a Skeleton, start: &Pose, chain: &Chain) -> Self {
-        Self::with_frames(skeleton, start, &skeleton.forward(start), chain)
-    }
-
-    /// [`Linkage::new`] with the start's frames (`world_from_joint`) already computed.
-    pub(crate) fn with_frames(
-        skeleton: &'a Skeleton,
-        start: &Pose,
-        world_from_joint: &[Isometry3<f64>],
-        chain: &Chain,
-    ) -> Self {
         let joint = |j: usize| skeleton.joint(j);
         let base = joint(chain.joints[0])
             .parent
-            .map_or(start.world_from_model, |p| world_from_joint[p]);
+            .map_or(start.world_from_model, |p| {
+                skeleton.world_from_joint(start, p)
+            });
         let mut offsets: PerJoint<_> = chain.joints.iter().map(|&j| joint(j).offset).collect();
         offsets.push(joint(chain.effector).offset);
         let m = chain.joints.len();

@@ -28,7 +28,7 @@ use crate::limits::clamp_angle;
 use crate::limits::JointLimit;
 use crate::math::{rotation_between, twist_angle, wrap_angle};
 use crate::skeleton::{Pose, Skeleton};
-use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion};
+use nalgebra::{Point3, Unit, UnitQuaternion};
 use smallvec::SmallVec;
 
 /// Steps per half turn when a joint's turn is scanned because the limits clamp it, and of
@@ -80,20 +80,10 @@ pub fn pose_limb(
     camera: &Camera,
     options: &SolverOptions,
 ) -> LimbOutcome {
-    search(
-        skeleton,
-        start,
-        &skeleton.forward(start),
-        chain,
-        goals,
-        camera,
-        options,
-        &[],
-        None,
-    )
+    search(skeleton, start, chain, goals, camera, options, &[], None)
 }
 
-/// [`pose_limb`] with the start's frames precomputed, taking the branches in `prefix` at
+/// [`pose_limb`] taking the branches in `prefix` at
 /// the first two-way choices and the better candidate after them. With `root_first` given,
 /// one search in that order (to follow an earlier outcome's branches). Without it, the
 /// search runs end first, each stage capped at [`END_FIRST_PASSES`] passes; when the
@@ -104,7 +94,6 @@ pub fn pose_limb(
 pub(crate) fn search(
     skeleton: &Skeleton,
     start: &Pose,
-    world_from_joint: &[Isometry3<f64>],
     chain: &Chain,
     goals: &[Goal],
     camera: &Camera,
@@ -116,7 +105,12 @@ pub(crate) fn search(
         .iter()
         .find(|g| g.joint == chain.effector)
         .expect("the effector is a goal");
-    let root_at = Point3::from(world_from_joint[chain.joints[0]].translation.vector);
+    let root_at = Point3::from(
+        skeleton
+            .world_from_joint(start, chain.joints[0])
+            .translation
+            .vector,
+    );
     let reachable = camera
         .ray(&effector.pixel)
         .distance_squared(&root_at)
@@ -128,16 +122,7 @@ pub(crate) fn search(
             ..*options
         };
         search_once(
-            skeleton,
-            start,
-            world_from_joint,
-            chain,
-            goals,
-            camera,
-            &options,
-            prefix,
-            root_first,
-            reachable,
+            skeleton, start, chain, goals, camera, &options, prefix, root_first, reachable,
         )
     };
     if let Some(order) = root_first {
@@ -172,7 +157,6 @@ pub(crate) fn search(
 fn search_once(
     skeleton: &Skeleton,
     start: &Pose,
-    world_from_joint: &[Isometry3<f64>],
     chain: &Chain,
     goals: &[Goal],
     camera: &Camera,
@@ -181,16 +165,9 @@ fn search_once(
     root_first: bool,
     reachable: bool,
 ) -> LimbOutcome {
-    let mut limb = Limb::new(
-        skeleton,
-        start,
-        world_from_joint,
-        chain,
-        options.tolerance,
-        prefix,
-    );
+    let mut limb = Limb::new(skeleton, start, chain, options.tolerance, prefix);
     limb.root_first = root_first;
-    let mut staged: Vec<(usize, Ray, Goal)> = goals
+    let mut staged: SmallVec<[(usize, Ray, Goal); 4]> = goals
         .iter()
         .filter_map(|g| {
             chain
@@ -200,7 +177,7 @@ fn search_once(
         .collect();
     staged.sort_by_key(|s| s.0);
     debug_assert_eq!(staged.last().map(|s| s.0), Some(chain.joints.len()));
-    let stages: Vec<(usize, Ray)> = staged.iter().map(|s| (s.0, s.1)).collect();
+    let stages: SmallVec<[(usize, Ray); 4]> = staged.iter().map(|s| (s.0, s.1)).collect();
 
     let mut iterations = 0;
     for stage in 0..stages.len() {
@@ -249,8 +226,7 @@ pub(crate) fn mirrored(
     local_rotations: &[UnitQuaternion<f64>],
 ) -> Option<Pose> {
     let mut posed = start.with_rotations(&chain.joints, local_rotations);
-    let frames = skeleton.forward(&posed);
-    let limb = Limb::new(skeleton, &posed, &frames, chain, 1.0, &[]);
+    let limb = Limb::new(skeleton, &posed, chain, 1.0, &[]);
     let (depth, pixel) = goals
         .iter()
         .filter_map(|g| chain.depth_of(g.joint).map(|d| (d, g.pixel)))
@@ -265,7 +241,9 @@ pub(crate) fn mirrored(
         .into_iter()
         .filter(|s| (s - here).norm() > 1e-6 * (1.0 + (here - limb.link.p[0]).norm()))
         .max_by(|a, b| (a - here).norm().total_cmp(&(b - here).norm()))?;
-    posed.local_rotations[chain.joints[0]] = limb.feasible_turn(0, depth, &other).0;
+    posed.local_rotations[chain.joints[0]] = limb
+        .reaching_turn(0, depth, &other)
+        .unwrap_or_else(|| limb.least_clamped_turn(0, depth, &other));
     Some(posed)
 }
 
@@ -283,13 +261,12 @@ impl<'a> Limb<'a> {
     fn new(
         skeleton: &'a Skeleton,
         start: &Pose,
-        world_from_joint: &[Isometry3<f64>],
         chain: &Chain,
         tolerance: f64,
         prefix: &'a [u8],
     ) -> Self {
         Limb {
-            link: Linkage::with_frames(skeleton, start, world_from_joint, chain),
+            link: Linkage::new(skeleton, start, chain),
             saved: PerJoint::new(),
             threshold2: (tolerance * chain.length(skeleton)).powi(2),
             prefix,
@@ -318,6 +295,13 @@ impl<'a> Limb<'a> {
     fn set(&mut self, k: usize, local: UnitQuaternion<f64>) {
         self.link.locals[k] = local;
         self.link.forward_from(k);
+    }
+
+    /// Where the effector at `p[hi]` moves when joint `k` takes the local rotation `local`:
+    /// the joint's change of world rotation turns everything below it about `p[k]`.
+    fn effector_with(&self, k: usize, hi: usize, local: &UnitQuaternion<f64>) -> Point3<f64> {
+        let turn = self.link.parent_rotation(k) * local * self.link.w[k].inverse();
+        self.link.p[k] + turn * (self.link.p[hi] - self.link.p[k])
     }
 
     /// The branch to take at the next two-way choice.
@@ -358,10 +342,21 @@ impl<'a> Limb<'a> {
                     .collect()
             }
             JointLimit::Free | JointLimit::Ball(_) => {
-                sphere_points(&self.link.p[k], &self.link.p[hi], ray)
+                let points = sphere_points(&self.link.p[k], &self.link.p[hi], ray);
+                // A point the limits keep the effector from is dropped while another is
+                // reached: clamped, it would land off the ray, so it could not do better.
+                let reached: SmallVec<[_; 2]> = points
                     .iter()
-                    .map(|s| self.feasible_turn(k, hi, s))
-                    .collect()
+                    .filter_map(|s| self.reaching_turn(k, hi, s).map(|local| (local, false)))
+                    .collect();
+                if reached.is_empty() {
+                    points
+                        .iter()
+                        .map(|s| (self.least_clamped_turn(k, hi, s), true))
+                        .collect()
+                } else {
+                    reached
+                }
             }
         };
         if candidates.is_empty() {
@@ -371,8 +366,8 @@ impl<'a> Limb<'a> {
         let mut scored: SmallVec<[(UnitQuaternion<f64>, bool, f64); 2]> = candidates
             .into_iter()
             .map(|(local, clamped)| {
-                self.set(k, local);
-                (local, clamped, ray.distance_squared(&self.link.p[hi]))
+                let error = ray.distance_squared(&self.effector_with(k, hi, &local));
+                (local, clamped, error)
             })
             .collect();
         // Lower error first; on a tie (equal to rounding, as for the mirror-image minima
@@ -397,48 +392,57 @@ impl<'a> Limb<'a> {
         self.set(k, scored[pick.min(scored.len() - 1)].0);
     }
 
-    /// The rotation of ball joint `k` that carries the effector at `p[hi]` onto `target`.
-    ///
-    /// Any rotation about the line from the joint to `target` keeps the effector there, so
-    /// the turn is the minimal one when that is within the limits, else the nearest member
-    /// of that one-parameter family that is; when none is, the one the projection onto the
-    /// limits changes least. Returns the local rotation and
-    /// whether it had to be clamped.
-    fn feasible_turn(
+    /// The world turns of ball joint `k` that carry the effector at `p[hi]` onto `target`
+    /// which are tried: any rotation about the line from the joint to `target` keeps the
+    /// effector there, so the minimal turn, then that turned by ±π/n, ±2π/n, ..., π about
+    /// the line (n = [`SWING_STEPS`]), nearest to the minimal turn first.
+    fn carrying_turns(
         &self,
         k: usize,
         hi: usize,
         target: &Point3<f64>,
-    ) -> (UnitQuaternion<f64>, bool) {
+    ) -> impl Iterator<Item = UnitQuaternion<f64>> {
         let minimal = rotation_between(
             &(self.link.p[hi] - self.link.p[k]),
             &(target - self.link.p[k]),
         );
-        let first = self.turned(k, &minimal);
-        if !first.1 {
-            return first;
-        }
-        let Some(axis) = Unit::try_new(target - self.link.p[k], 1e-12) else {
-            return first;
-        };
-        // Only the limits are evaluated here (no kinematics): among clamped members, the
-        // one the projection changes least.
-        let mut best = (first.0, first.0.angle_to(&self.wanted(k, &minimal)));
-        for i in 1..=2 * SWING_STEPS {
-            // +60, -60, +120, -120, ... degrees: nearest to the minimal turn first.
+        let axis = Unit::try_new(target - self.link.p[k], 1e-12);
+        let others = axis.map_or(0, |_| 2 * SWING_STEPS - 1);
+        std::iter::once(minimal).chain((1..=others).map(move |i| {
             let magnitude = std::f64::consts::PI * i.div_ceil(2) as f64 / SWING_STEPS as f64;
             let psi = if i % 2 == 1 { magnitude } else { -magnitude };
-            let turn = UnitQuaternion::from_axis_angle(&axis, psi) * minimal;
-            let (local, clamped) = self.turned(k, &turn);
-            if !clamped {
-                return (local, false);
-            }
-            let change = local.angle_to(&self.wanted(k, &turn));
-            if change < best.1 {
-                best = (local, change);
-            }
-        }
-        (best.0, true)
+            UnitQuaternion::from_axis_angle(&axis.expect("others > 0"), psi) * minimal
+        }))
+    }
+
+    /// The local rotation of ball joint `k` that carries the effector at `p[hi]` onto
+    /// `target` within the limits: the first of [`Self::carrying_turns`] they admit.
+    fn reaching_turn(
+        &self,
+        k: usize,
+        hi: usize,
+        target: &Point3<f64>,
+    ) -> Option<UnitQuaternion<f64>> {
+        let (rest, limit, bone) = (self.link.rest[k], self.link.limits[k], &self.link.bones[k]);
+        self.carrying_turns(k, hi, target).find_map(|turn| {
+            let wanted = self.wanted(k, &turn);
+            limit
+                .admits(&(rest.inverse() * wanted), bone)
+                .then_some(wanted)
+        })
+    }
+
+    /// When the limits admit none of [`Self::carrying_turns`], the one the projection
+    /// onto them changes least, projected. Only the limits are evaluated (no kinematics).
+    fn least_clamped_turn(&self, k: usize, hi: usize, target: &Point3<f64>) -> UnitQuaternion<f64> {
+        self.carrying_turns(k, hi, target)
+            .map(|turn| {
+                let (local, _) = self.turned(k, &turn);
+                (local, local.angle_to(&self.wanted(k, &turn)))
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .expect("the minimal turn is tried")
+            .0
     }
 
     /// Algorithm 1, PoseChain, over the sub-chain `k..hi` whose effector is `p[hi]`.

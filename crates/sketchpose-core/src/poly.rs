@@ -155,7 +155,7 @@ mod tests {
             let p = from_roots(&r, scale);
             // p rises through the roots with an even number of roots above it when
             // scale > 0, the others when scale < 0.
-            let rising = |i: usize| (scale > 0.0) == ((r.len() - 1 - i) % 2 == 0);
+            let rising = |i: usize| (scale > 0.0) == (r.len() - 1 - i).is_multiple_of(2);
             let expected: Vec<f64> = (0..r.len()).filter(|&i| rising(i)).map(|i| r[i]).collect();
             let found = rising_roots(&p, -10.0, 10.0);
             prop_assert_eq!(found.len(), expected.len());

@@ -119,11 +119,27 @@ impl JointLimit {
 
 impl BallLimit {
     fn admits(&self, delta: &UnitQuaternion<f64>, bone: &Unit<Vector3<f64>>) -> bool {
+        use std::f64::consts::FRAC_PI_2;
         let (swing, twist) = swing_twist(delta, bone);
-        let angle = twist_angle(&twist, bone);
-        angle >= self.twist[0]
-            && angle <= self.twist[1]
-            && self.ellipse_value(&self.chart(&(swing * bone.into_inner()))) <= 1.0
+        // Half-turn shortcuts before any arc tangent: the twist is within ±π/2 when its
+        // quaternion's axial part is at most its scalar part, and the bone within π/2 of
+        // the cone axis when their dot product is not negative.
+        let (along, w) = (twist.imag().dot(bone).abs(), twist.w.abs());
+        let twist_inside =
+            if along <= w && self.twist[0] <= -FRAC_PI_2 && self.twist[1] >= FRAC_PI_2 {
+                true
+            } else {
+                let angle = twist_angle(&twist, bone);
+                angle >= self.twist[0] && angle <= self.twist[1]
+            };
+        if !twist_inside {
+            return false;
+        }
+        let direction = swing * bone.into_inner();
+        if direction.dot(&self.axis) >= 0.0 && self.swing[0].min(self.swing[1]) >= FRAC_PI_2 {
+            return true;
+        }
+        self.ellipse_value(&self.chart(&direction)) <= 1.0
     }
 
     fn project(

@@ -9,7 +9,7 @@ use smallvec::SmallVec;
 /// Up to two angles, each with its squared distance, best first.
 pub(crate) type Minima = SmallVec<[(f64, f64); 2]>;
 
-/// (cos, sin) at -π, -3π/4, ..., 3π/4.
+/// (cos, sin) at -π, -3π/4, ..., 3π/4: the angle of entry `i` is (i - 4) π/4.
 const GRID: [(f64, f64); 8] = {
     const H: f64 = std::f64::consts::FRAC_1_SQRT_2;
     [
@@ -62,15 +62,15 @@ pub(crate) fn nearest_angles(
     let df = |(co, si): (f64, f64)| {
         -k1 * si + k2 * co - 4.0 * k3 * co * si + 2.0 * k4 * (co * co - si * si)
     };
-    let (far, far_slope) = GRID
-        .iter()
-        .map(|&cs| (cs, df(cs)))
+    let (far, far_slope) = (0..GRID.len())
+        .map(|i| (i, df(GRID[i])))
         .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
         .expect("eight grid points");
     if far_slope == 0.0 {
         return minima;
     }
-    let (c0, s0) = (-far.0, -far.1);
+    let (c0, s0) = (-GRID[far].0, -GRID[far].1);
+    let t0 = far as f64 * std::f64::consts::FRAC_PI_4;
     let (c20, s20) = (c0 * c0 - s0 * s0, 2.0 * c0 * s0);
     // f(t0 + τ) = k0 + l1 cos τ + l2 sin τ + l3 cos 2τ + l4 sin 2τ.
     let (l1, l2) = (k1 * c0 + k2 * s0, k2 * c0 - k1 * s0);
@@ -88,7 +88,7 @@ pub(crate) fn nearest_angles(
         let w = 1.0 + z * z;
         let (co, si) = ((1.0 - z * z) / w, 2.0 * z / w);
         let value = k0 + l1 * co + l2 * si + l3 * (co * co - si * si) + l4 * 2.0 * co * si;
-        let angle = crate::math::wrap_angle(f64::atan2(s0, c0) + 2.0 * z.atan());
+        let angle = crate::math::wrap_angle(t0 + 2.0 * z.atan());
         minima.push((angle, value.max(0.0)));
     }
     minima.sort_by(|x, y| x.1.total_cmp(&y.1));

@@ -15,8 +15,8 @@ use smallvec::SmallVec;
 /// solve (PoseChain's stall rule).
 const STALL: f64 = 1e-3;
 
-/// Per-joint storage of a chain, inline for chains of up to eight joints.
-pub(crate) type PerJoint<T> = SmallVec<[T; 8]>;
+/// Per-joint storage of a chain, inline for chains of up to four joints (a limb).
+pub(crate) type PerJoint<T> = SmallVec<[T; 4]>;
 
 /// A chain's joints, root first, with their rotations and world positions: the working
 /// state of PoseChain and of the baselines.

@@ -86,7 +86,8 @@ fn isolated<const N: usize, const M: usize>(
 
 /// The root of `p` between `a` and `b` (each an abscissa with its value), where `p` is
 /// monotone and changes sign (`rising` when it goes from negative to positive): Newton's
-/// method from the secant point, safeguarded by bisection.
+/// method from the secant point kept off the ends (next to a turning point of `p` a Newton
+/// step overshoots far), safeguarded by bisection.
 fn monotone_root<const N: usize, const M: usize>(
     p: &[f64; N],
     dp: &[f64; M],
@@ -94,7 +95,7 @@ fn monotone_root<const N: usize, const M: usize>(
     (mut b, pb): (f64, f64),
     rising: bool,
 ) -> f64 {
-    let mut x = a + (b - a) * pa / (pa - pb);
+    let mut x = a + (b - a) * (pa / (pa - pb)).clamp(0.25, 0.75);
     for _ in 0..100 {
         let v = eval(p, x);
         if v == 0.0 {

@@ -105,40 +105,38 @@ pub(crate) fn search(
         .iter()
         .find(|g| g.joint == chain.effector)
         .expect("the effector is a goal");
-    let root_at = Point3::from(
-        skeleton
-            .world_from_joint(start, chain.joints[0])
-            .translation
-            .vector,
-    );
+    let limb = || Limb::new(skeleton, start, chain, options.tolerance, prefix);
+    let first = limb();
     let reachable = camera
         .ray(&effector.pixel)
-        .distance_squared(&root_at)
+        .distance_squared(&first.link.p[0])
         .sqrt()
         <= chain.length(skeleton);
-    let run = |root_first, max_iterations| {
-        let options = SolverOptions {
-            max_iterations,
-            ..*options
-        };
+    let run = |limb, root_first, max_iterations| {
         search_once(
-            skeleton, start, chain, goals, camera, &options, prefix, root_first, reachable,
+            limb,
+            chain,
+            goals,
+            camera,
+            max_iterations,
+            root_first,
+            reachable,
         )
     };
     if let Some(order) = root_first {
-        return run(order, options.max_iterations);
+        return run(first, order, options.max_iterations);
     }
     if !reachable {
-        return run(false, options.max_iterations);
+        return run(first, false, options.max_iterations);
     }
-    let end_first = run(false, options.max_iterations.min(END_FIRST_PASSES));
+    let end_first = run(first, false, options.max_iterations.min(END_FIRST_PASSES));
     let left = options.max_iterations.saturating_sub(end_first.iterations);
     if end_first.converged || left == 0 {
         return end_first;
     }
     // The second order gets the passes the first left, so that a capped search is the
     // same search stopped early.
-    let mut root_first = run(true, left);
+    let mut root_first = run(limb(), true, left);
     root_first.iterations += end_first.iterations;
     if root_first.converged || root_first.error_m < end_first.error_m {
         root_first
@@ -155,17 +153,14 @@ pub(crate) fn search(
 /// reach of its root.
 #[allow(clippy::too_many_arguments)]
 fn search_once(
-    skeleton: &Skeleton,
-    start: &Pose,
+    mut limb: Limb<'_>,
     chain: &Chain,
     goals: &[Goal],
     camera: &Camera,
-    options: &SolverOptions,
-    prefix: &[u8],
+    max_iterations: usize,
     root_first: bool,
     reachable: bool,
 ) -> LimbOutcome {
-    let mut limb = Limb::new(skeleton, start, chain, options.tolerance, prefix);
     limb.root_first = root_first;
     let mut staged: SmallVec<[(usize, Ray, Goal); 4]> = goals
         .iter()
@@ -181,7 +176,7 @@ fn search_once(
 
     let mut iterations = 0;
     for stage in 0..stages.len() {
-        iterations += limb.run_stage(&stages, stage, options.max_iterations);
+        iterations += limb.run_stage(&stages, stage, max_iterations);
     }
     let (depth, ray) = *stages.last().expect("the effector is a goal");
     // Via marks guide the limb; when holding them keeps the effector off its ray (a
@@ -190,7 +185,7 @@ fn search_once(
     if stages.len() > 1 && ray.distance_squared(&limb.link.p[depth]) >= limb.threshold2 && reachable
     {
         let staged = limb.link.locals.clone();
-        iterations += limb.run_stage(&[(depth, ray)], 0, options.max_iterations);
+        iterations += limb.run_stage(&[(depth, ray)], 0, max_iterations);
         if ray.distance_squared(&limb.link.p[depth]) >= limb.threshold2 {
             limb.link.locals = staged;
             limb.link.forward_from(0);
@@ -392,11 +387,12 @@ impl<'a> Limb<'a> {
         self.set(k, scored[pick.min(scored.len() - 1)].0);
     }
 
-    /// The world turns of ball joint `k` that carry the effector at `p[hi]` onto `target`
-    /// which are tried: any rotation about the line from the joint to `target` keeps the
-    /// effector there, so the minimal turn, then that turned by ±π/n, ±2π/n, ..., π about
-    /// the line (n = [`SWING_STEPS`]), nearest to the minimal turn first.
-    fn carrying_turns(
+    /// The rotations of ball joint `k` relative to its rest rotation (as its limits take
+    /// them) that carry the effector at `p[hi]` onto `target` and are tried: any rotation
+    /// about the line from the joint to `target` keeps the effector there, so the minimal
+    /// turn, then that turned by ±π/n, ±2π/n, ..., π about the line (n = [`SWING_STEPS`]),
+    /// nearest to the minimal turn first.
+    fn carrying_deltas(
         &self,
         k: usize,
         hi: usize,
@@ -406,43 +402,55 @@ impl<'a> Limb<'a> {
             &(self.link.p[hi] - self.link.p[k]),
             &(target - self.link.p[k]),
         );
-        let axis = Unit::try_new(target - self.link.p[k], 1e-12);
-        let others = axis.map_or(0, |_| 2 * SWING_STEPS - 1);
-        std::iter::once(minimal).chain((1..=others).map(move |i| {
-            let magnitude = std::f64::consts::PI * i.div_ceil(2) as f64 / SWING_STEPS as f64;
-            let psi = if i % 2 == 1 { magnitude } else { -magnitude };
-            UnitQuaternion::from_axis_angle(&axis.expect("others > 0"), psi) * minimal
+        let first = self.link.rest[k].inverse() * self.wanted(k, &minimal);
+        // A turn about the world line is one about the line in the joint's rest frame,
+        // applied to the delta: one quaternion product per member.
+        let world_from_rest = self.link.parent_rotation(k) * self.link.rest[k];
+        let axis = Unit::try_new(world_from_rest.inverse() * (target - self.link.p[k]), 1e-12);
+        let step = axis.map(|a| {
+            UnitQuaternion::from_axis_angle(&a, std::f64::consts::PI / SWING_STEPS as f64)
+        });
+        let others = step.map_or(0, |_| 2 * SWING_STEPS - 1);
+        let mut power = UnitQuaternion::identity();
+        std::iter::once(first).chain((1..=others).map(move |i| {
+            if i % 2 == 1 {
+                power *= step.expect("others > 0");
+                power * first
+            } else {
+                power.inverse() * first
+            }
         }))
     }
 
     /// The local rotation of ball joint `k` that carries the effector at `p[hi]` onto
-    /// `target` within the limits: the first of [`Self::carrying_turns`] they admit.
+    /// `target` within the limits: the first of [`Self::carrying_deltas`] they admit.
     fn reaching_turn(
         &self,
         k: usize,
         hi: usize,
         target: &Point3<f64>,
     ) -> Option<UnitQuaternion<f64>> {
-        let (rest, limit, bone) = (self.link.rest[k], self.link.limits[k], &self.link.bones[k]);
-        self.carrying_turns(k, hi, target).find_map(|turn| {
-            let wanted = self.wanted(k, &turn);
-            limit
-                .admits(&(rest.inverse() * wanted), bone)
-                .then_some(wanted)
-        })
+        let (limit, bone) = (self.link.limits[k], &self.link.bones[k]);
+        self.carrying_deltas(k, hi, target)
+            .find(|delta| limit.admits(delta, bone))
+            .map(|delta| self.link.rest[k] * delta)
     }
 
-    /// When the limits admit none of [`Self::carrying_turns`], the one the projection
-    /// onto them changes least, projected. Only the limits are evaluated (no kinematics).
+    /// When the limits admit none of [`Self::carrying_deltas`], the one the projection
+    /// onto them changes least, projected, as a local rotation. Only the limits are
+    /// evaluated (no kinematics).
     fn least_clamped_turn(&self, k: usize, hi: usize, target: &Point3<f64>) -> UnitQuaternion<f64> {
-        self.carrying_turns(k, hi, target)
-            .map(|turn| {
-                let (local, _) = self.turned(k, &turn);
-                (local, local.angle_to(&self.wanted(k, &turn)))
+        let (limit, bone) = (self.link.limits[k], &self.link.bones[k]);
+        let projected = self
+            .carrying_deltas(k, hi, target)
+            .map(|delta| {
+                let projected = limit.project(&delta, bone);
+                (projected, projected.angle_to(&delta))
             })
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .expect("the minimal turn is tried")
-            .0
+            .0;
+        self.link.rest[k] * projected
     }
 
     /// Algorithm 1, PoseChain, over the sub-chain `k..hi` whose effector is `p[hi]`.

@@ -14,7 +14,6 @@ use crate::solutions::{
 /// A cost larger than any work, so that combinations fitting worse rank last.
 const WORSE_FIT_J: f64 = 1e9;
 use nalgebra::{Point3, Vector2, Vector3};
-use rayon::prelude::*;
 use std::time::Instant;
 
 /// The posing method. The baselines of paper §5 (`docs/methods.md`) pose each limb with one
@@ -168,9 +167,8 @@ pub fn solve_in_view(
     let start = skeleton.rest_pose(orientation.world_from_model);
 
     let count = request.solutions.max(1);
-    // Limbs are independent: their alternatives are searched in parallel.
     let results: Vec<LimbResult> = limbs
-        .into_par_iter()
+        .into_iter()
         .zip(firsts)
         .map(|((target, chain, goals), first)| LimbResult {
             target,
@@ -280,7 +278,7 @@ fn choose_orientation(
         ((error2, work, upright), firsts)
     };
     let mut plausible: Vec<_> = candidates
-        .par_iter()
+        .iter()
         .enumerate()
         .filter(|(_, o)| o.rms_px <= best_rms * 1.5 + 1.0)
         .map(|(i, o)| {
@@ -316,7 +314,7 @@ fn first_solves(
     let start = skeleton.rest_pose(o.world_from_model);
     let start_frames = skeleton.forward(&start);
     limbs
-        .par_iter()
+        .iter()
         .map(|(_, chain, goals)| {
             let clock = Instant::now();
             let limb = request.method.pose_limb(

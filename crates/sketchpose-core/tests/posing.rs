@@ -412,17 +412,6 @@ fn a_full_request_poses_every_limb_and_ranks_by_work() {
         );
         request.principal = Some(camera.principal + shift);
         let response = solve(&s, &request).unwrap();
-        // The limbs are searched in parallel; on one thread the answer is the same.
-        let serial = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .unwrap()
-            .install(|| solve(&s, &request).unwrap());
-        assert_eq!(serial.solutions.len(), response.solutions.len());
-        for (a, b) in serial.solutions.iter().zip(&response.solutions) {
-            assert_eq!(a.pose, b.pose);
-            assert_eq!(a.work, b.work);
-        }
         assert!(response.orientation.rms_px < 0.5);
         assert!(!response.solutions.is_empty());
         let best = response

@@ -25,10 +25,10 @@ use super::linkage::{Linkage, PerJoint};
 use super::SolverOptions;
 use crate::camera::{Camera, Ray};
 use crate::limits::clamp_angle;
-use crate::limits::JointLimit;
+use crate::limits::{HingeLimit, JointLimit};
 use crate::math::{rotation_between, twist_angle, wrap_angle};
 use crate::skeleton::{Pose, Skeleton};
-use nalgebra::{Point3, Unit, UnitQuaternion};
+use nalgebra::{Point3, Unit, UnitQuaternion, Vector3};
 use smallvec::SmallVec;
 
 /// Steps per half turn when a joint's turn is scanned because the limits clamp it, and of
@@ -496,6 +496,15 @@ impl<'a> Limb<'a> {
         let lo = if stage == 0 { 0 } else { stages[stage - 1].0 };
         // The joint that may swivel about the axis through the via mark just placed.
         let swivel = (stage > 0).then(|| if stage == 1 { 0 } else { stages[stage - 2].0 });
+        let limit = self.link.limits[lo];
+        if let (Some(j), JointLimit::Hinge(hinge)) = (swivel, limit) {
+            if hi == lo + 1
+                && max_iterations > 0
+                && self.bend_and_swivel(j, lo, hinge, stages, stage)
+            {
+                return 1;
+            }
+        }
         let mut iterations = 0;
         let mut history: SmallVec<[f64; CREEP_PASSES]> = SmallVec::new();
         while iterations < max_iterations {
@@ -521,6 +530,104 @@ impl<'a> Limb<'a> {
             }
         }
         iterations
+    }
+
+    /// A stage that is one hinge `k` below a placed via mark, with joint `j` free to
+    /// swivel about the axis from it to the mark, solved in closed form. The effector can
+    /// then reach any point of the sphere about the mark through it whose bend the hinge's
+    /// range allows: the bend fixes the effector's height along the swivel axis (one
+    /// equation in the angle, two roots), and the swivel its azimuth. The points aimed at
+    /// are where the sphere meets the ray (front and back: a two-way choice) or its point
+    /// nearest the ray. Candidates are ranked as a PoseChain step ranks its own (the
+    /// stage's error, then the smaller turn); the best is kept when it lowers the stage's
+    /// error. Returns whether it was kept; if not, the iterative stage runs instead.
+    fn bend_and_swivel(
+        &mut self,
+        j: usize,
+        k: usize,
+        hinge: &HingeLimit,
+        stages: &[(usize, Ray)],
+        stage: usize,
+    ) -> bool {
+        let ray = stages[stage].1;
+        let mark = self.link.p[k];
+        let v = self.link.p[k + 1] - mark;
+        let Some(u) = Unit::try_new(mark - self.link.p[j], 1e-12) else {
+            return false;
+        };
+        let axis = Unit::new_normalize(
+            self.link.parent_rotation(k) * (self.link.rest[k] * hinge.axis.into_inner()),
+        );
+        let angle = twist_angle(
+            &(self.link.rest[k].inverse() * self.link.locals[k]),
+            &hinge.axis,
+        );
+        // Height along u after a bend by d: a + b cos d + c sin d.
+        let along = axis.into_inner() * axis.dot(&v);
+        let (a, b, c) = (u.dot(&along), u.dot(&(v - along)), u.dot(&axis.cross(&v)));
+        let amplitude = b.hypot(c);
+        if amplitude < 1e-12 {
+            return false;
+        }
+        let before = self.total_error(stages, stage);
+        let saved = (self.link.locals[j], self.link.locals[k]);
+        let flat = |x: Vector3<f64>| x - u.into_inner() * u.dot(&x);
+        let mut scored: SmallVec<[(UnitQuaternion<f64>, UnitQuaternion<f64>, bool, f64, f64); 4]> =
+            SmallVec::new();
+        for target in sphere_points(&mark, &self.link.p[k + 1], &ray) {
+            let x = target - mark;
+            let cos = ((u.dot(&x) - a) / amplitude).clamp(-1.0, 1.0);
+            let phase = c.atan2(b);
+            for bend in [phase + cos.acos(), phase - cos.acos()] {
+                let bend = wrap_angle(bend);
+                let at = wrap_angle(angle + bend);
+                if at < hinge.range[0] || at > hinge.range[1] {
+                    continue;
+                }
+                let w = UnitQuaternion::from_axis_angle(&axis, bend) * v;
+                let (wf, xf) = (flat(w), flat(x));
+                let turn = u.cross(&wf).dot(&xf).atan2(wf.dot(&xf));
+                let (swivel, clamped) = self.turned(j, &UnitQuaternion::from_axis_angle(&u, turn));
+                let hinged = self.link.rest[k] * UnitQuaternion::from_axis_angle(&hinge.axis, at);
+                self.link.locals[j] = swivel;
+                self.link.locals[k] = hinged;
+                self.link.forward_from(j);
+                let error = self.total_error(stages, stage);
+                scored.push((swivel, hinged, clamped, error, turn.abs() + bend.abs()));
+            }
+        }
+        self.link.locals[j] = saved.0;
+        self.link.locals[k] = saved.1;
+        self.link.forward_from(j);
+        let tie = |x: f64, y: f64| (x - y).abs() <= 1e-9 * x.max(y) + 1e-12 * self.threshold2;
+        scored.sort_by(|x, y| {
+            if tie(x.3, y.3) {
+                x.4.total_cmp(&y.4)
+            } else {
+                x.3.total_cmp(&y.3)
+            }
+        });
+        let Some(best) = scored.first() else {
+            return false;
+        };
+        if best.3 >= before {
+            return false;
+        }
+        let two_way = scored.len() >= 2
+            && !scored[0].2
+            && !scored[1].2
+            && tie(scored[0].3, scored[1].3)
+            && scored[0].0.angle_to(&scored[1].0) + scored[0].1.angle_to(&scored[1].1) > 1e-3;
+        let pick = if two_way {
+            usize::from(self.choose())
+        } else {
+            0
+        };
+        let (swivel, hinged) = (scored[pick].0, scored[pick].1);
+        self.link.locals[j] = swivel;
+        self.link.locals[k] = hinged;
+        self.link.forward_from(j);
+        true
     }
 
     /// Algorithm 2, PoseChainTop: sub-chains of `lo..hi` rooted ever higher, from

@@ -572,8 +572,7 @@ impl<'a> Limb<'a> {
         let before = self.total_error(stages, stage);
         let saved = (self.link.locals[j], self.link.locals[k]);
         let flat = |x: Vector3<f64>| x - u.into_inner() * u.dot(&x);
-        let mut scored: SmallVec<[(UnitQuaternion<f64>, UnitQuaternion<f64>, bool, f64, f64); 4]> =
-            SmallVec::new();
+        let mut scored: SmallVec<[Bent; 4]> = SmallVec::new();
         for target in sphere_points(&mark, &self.link.p[k + 1], &ray) {
             let x = target - mark;
             let cos = ((u.dot(&x) - a) / amplitude).clamp(-1.0, 1.0);
@@ -702,6 +701,10 @@ impl<'a> Limb<'a> {
         }
     }
 }
+
+/// A candidate of [`Limb::bend_and_swivel`]: the swivel joint's and the hinge's local
+/// rotations, whether the swivel was clamped, the stage's error, and the turn's size.
+type Bent = (UnitQuaternion<f64>, UnitQuaternion<f64>, bool, f64, f64);
 
 /// Where the sphere about `pivot` through `effector` meets `ray` (two points), or its point
 /// nearest the ray (one point).

@@ -139,7 +139,7 @@ class Actor:
         }
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Orientation:
     """A recovered view: ``W' = R W + t`` maps the rest pose (model frame) into the world."""
 
@@ -158,10 +158,10 @@ class Orientation:
     @classmethod
     def _from_native(cls, d: Mapping[str, Any]) -> Orientation:
         return cls(
-            rotation=np.asarray(d["rotation"]),
-            translation=np.asarray(d["translation"]),
+            rotation=d["rotation"],
+            translation=d["translation"],
             camera_model=d["model"],
-            P=np.asarray(d["P"]),
+            P=d["P"],
             principal_px=tuple(d["principal_px"]),
             scale_px_per_m=d.get("scale_px_per_m"),
             focal_px=d.get("focal_px"),
@@ -195,7 +195,7 @@ class Orientation:
         }
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class _Scored:
     """What every solution, a limb's or the whole body's, reports about itself."""
 
@@ -219,7 +219,7 @@ class _Scored:
         }
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class LimbSolution(_Scored):
     """One configuration of one limb; ``local_rotations`` are its chain joints'."""
 
@@ -229,7 +229,7 @@ class LimbSolution(_Scored):
         return self._scores_json()
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Limb:
     """A target's limb: ``chain`` runs from its first rotating joint down to the target;
     ``solutions`` are least work first among those fitting the marks as well as the best."""
@@ -246,7 +246,7 @@ class Limb:
         }
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Solution(_Scored):
     """A full-body pose; arrays are indexed like ``names``.
 
@@ -276,7 +276,7 @@ class Solution(_Scored):
         }
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class PoseResult:
     """The answer to a request: the chosen orientation, its alternatives, the limbs and
     the full-body solutions (least work first)."""
@@ -369,8 +369,15 @@ def orient(
 
 def _scores(k: int, s: Mapping[str, Any]) -> dict[str, Any]:
     """The ``_Scored`` fields of the ``k``-th native solution dict."""
-    keys = ("work_j", "net_potential_j", "error_px", "converged", "iterations", "time_us")
-    return {"rank": k + 1, **{key: s[key] for key in keys}}
+    return {
+        "rank": k + 1,
+        "work_j": s["work_j"],
+        "net_potential_j": s["net_potential_j"],
+        "error_px": s["error_px"],
+        "converged": s["converged"],
+        "iterations": s["iterations"],
+        "time_us": s["time_us"],
+    }
 
 
 def _result(actor: Actor, raw: Mapping[str, Any]) -> PoseResult:

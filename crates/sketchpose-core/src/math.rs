@@ -6,7 +6,7 @@
 //! | direction | `Unit<Vector3<f64>>` |
 //! | angle | radians, wrapped to (-pi, pi] where a sign matters |
 
-use nalgebra::{Unit, UnitQuaternion, Vector3};
+use nalgebra::{Quaternion, Unit, UnitQuaternion, Vector3};
 use std::f64::consts::PI;
 
 /// The minimal rotation taking direction `from` to direction `to`.
@@ -15,10 +15,15 @@ use std::f64::consts::PI;
 /// the half turn is about an arbitrary axis perpendicular to `from`.
 pub fn rotation_between(from: &Vector3<f64>, to: &Vector3<f64>) -> UnitQuaternion<f64> {
     debug_assert!(from.norm() > 0.0 && to.norm() > 0.0);
-    UnitQuaternion::rotation_between(from, to).unwrap_or_else(|| {
+    // The quaternion (|a||b| + a.b, a x b) turns a onto b by twice its angle's half: no
+    // trigonometry (nalgebra's rotation_between takes an arc cosine and a sine-cosine).
+    let lengths = (from.norm_squared() * to.norm_squared()).sqrt();
+    let w = lengths + from.dot(to);
+    if w <= 1e-12 * lengths {
         let axis = Unit::new_normalize(any_perpendicular(from));
-        UnitQuaternion::from_axis_angle(&axis, PI)
-    })
+        return UnitQuaternion::from_axis_angle(&axis, PI);
+    }
+    UnitQuaternion::new_normalize(Quaternion::from_parts(w, from.cross(to)))
 }
 
 /// A non-zero vector perpendicular to `v` (precondition: `v` non-zero).

@@ -7,7 +7,7 @@ use crate::ik::{Chain, Goal, LimbOutcome, SolverOptions};
 use crate::limits::JointLimit;
 use crate::metrics::{physical_work, Work};
 use crate::skeleton::{Pose, Skeleton};
-use nalgebra::UnitQuaternion;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashSet};
 use std::time::Instant;
@@ -195,13 +195,27 @@ fn with_hinges_at(skeleton: &Skeleton, start: &Pose, chain: &Chain, fraction: f6
 pub(crate) fn limb_work(
     skeleton: &Skeleton,
     start: &Pose,
-    start_frames: &[nalgebra::Isometry3<f64>],
+    start_frames: &[Isometry3<f64>],
     carried: &[usize],
     chain: &Chain,
     local_rotations: &[UnitQuaternion<f64>],
 ) -> Work {
-    let end = start.with_rotations(&chain.joints, local_rotations);
-    physical_work(skeleton, start_frames, &skeleton.forward(&end), carried)
+    // Only the carried joints move: their frames are composed again, in hierarchy order.
+    let mut end_frames = start_frames.to_vec();
+    for &j in carried {
+        let joint = skeleton.joint(j);
+        let local = chain
+            .joints
+            .iter()
+            .position(|&c| c == j)
+            .map_or(start.local_rotations[j], |i| local_rotations[i]);
+        let world_from_parent = joint
+            .parent
+            .map_or(start.world_from_model, |p| end_frames[p]);
+        end_frames[j] =
+            world_from_parent * Isometry3::from_parts(Translation3::from(joint.offset), local);
+    }
+    physical_work(skeleton, start_frames, &end_frames, carried)
 }
 
 /// Orders `items` by fit, then work: least work first among those that fit the marks as

@@ -4,6 +4,9 @@
 use crate::errors::{InputError, PyCoreError};
 use crate::skeleton::{positions_array, rotations_array, xyzw, PySkeleton};
 use nalgebra::Vector2;
+use numpy::ndarray::Array2;
+use numpy::{PyArray1, PyArray2};
+use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use sketchpose_core as core;
@@ -30,39 +33,46 @@ fn orientation<'py>(py: Python<'py>, o: &core::Orientation) -> PyResult<Bound<'p
     let d = PyDict::new(py);
     let (model, intrinsic) = match o.camera.projection {
         core::Projection::WeakPerspective { scale } => {
-            ("weak-perspective", ("scale_px_per_m", scale))
+            ("weak-perspective", (intern!(py, "scale_px_per_m"), scale))
         }
-        core::Projection::Perspective { focal } => ("perspective", ("focal_px", focal)),
+        core::Projection::Perspective { focal } => {
+            ("perspective", (intern!(py, "focal_px"), focal))
+        }
     };
     let p = o.camera.matrix();
-    let rows: Vec<Vec<f64>> = (0..3)
-        .map(|r| (0..4).map(|c| p[(r, c)]).collect())
-        .collect();
-    d.set_item("model", model)?;
+    let rows = PyArray2::from_owned_array(py, Array2::from_shape_fn((3, 4), |(r, c)| p[(r, c)]));
+    d.set_item(intern!(py, "model"), model)?;
     d.set_item(intrinsic.0, intrinsic.1)?;
-    d.set_item("principal_px", [o.camera.principal.x, o.camera.principal.y])?;
-    d.set_item("P", rows)?;
-    d.set_item("rotation", xyzw(&o.world_from_model.rotation))?;
+    d.set_item(
+        intern!(py, "principal_px"),
+        [o.camera.principal.x, o.camera.principal.y],
+    )?;
+    d.set_item(intern!(py, "P"), rows)?;
+    let rotation = xyzw(&o.world_from_model.rotation);
+    d.set_item(intern!(py, "rotation"), PyArray1::from_slice(py, &rotation))?;
     let t = o.world_from_model.translation.vector;
-    d.set_item("translation", [t.x, t.y, t.z])?;
-    d.set_item("residuals_px", o.residuals_px.clone())?;
-    d.set_item("rms_px", o.rms_px)?;
-    d.set_item("iterations", o.iterations)?;
-    d.set_item("converged", o.converged)?;
+    d.set_item(
+        intern!(py, "translation"),
+        PyArray1::from_slice(py, t.as_slice()),
+    )?;
+    d.set_item(intern!(py, "residuals_px"), o.residuals_px.clone())?;
+    d.set_item(intern!(py, "rms_px"), o.rms_px)?;
+    d.set_item(intern!(py, "iterations"), o.iterations)?;
+    d.set_item(intern!(py, "converged"), o.converged)?;
     Ok(d)
 }
 
 fn limb_solution<'py>(py: Python<'py>, s: &core::LimbSolution) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("work_j", s.work.work_j)?;
-    d.set_item("net_potential_j", s.work.net_potential_j)?;
-    d.set_item("error_px", s.outcome.error_px)?;
-    d.set_item("error_m", s.outcome.error_m)?;
-    d.set_item("converged", s.outcome.converged)?;
-    d.set_item("iterations", s.outcome.iterations)?;
-    d.set_item("time_us", s.time_us)?;
+    d.set_item(intern!(py, "work_j"), s.work.work_j)?;
+    d.set_item(intern!(py, "net_potential_j"), s.work.net_potential_j)?;
+    d.set_item(intern!(py, "error_px"), s.outcome.error_px)?;
+    d.set_item(intern!(py, "error_m"), s.outcome.error_m)?;
+    d.set_item(intern!(py, "converged"), s.outcome.converged)?;
+    d.set_item(intern!(py, "iterations"), s.outcome.iterations)?;
+    d.set_item(intern!(py, "time_us"), s.time_us)?;
     d.set_item(
-        "local_rotations",
+        intern!(py, "local_rotations"),
         rotations_array(py, s.outcome.local_rotations.iter().copied()),
     )?;
     Ok(d)
@@ -157,47 +167,50 @@ pub(crate) fn solve<'py>(
         .map_err(PyCoreError)?;
 
     let out = PyDict::new(py);
-    out.set_item("orientation", orientation(py, &response.orientation)?)?;
+    out.set_item(
+        intern!(py, "orientation"),
+        orientation(py, &response.orientation)?,
+    )?;
     let alternatives = PyList::empty(py);
     for o in &response.alternatives {
         alternatives.append(orientation(py, o)?)?;
     }
-    out.set_item("alternatives", alternatives)?;
+    out.set_item(intern!(py, "alternatives"), alternatives)?;
     let limbs = PyList::empty(py);
     for l in &response.limbs {
         let d = PyDict::new(py);
-        d.set_item("target", l.target)?;
-        d.set_item("chain", l.chain.joints.clone())?;
+        d.set_item(intern!(py, "target"), l.target)?;
+        d.set_item(intern!(py, "chain"), l.chain.joints.clone())?;
         let sols = PyList::empty(py);
         for s in &l.solutions {
             sols.append(limb_solution(py, s)?)?;
         }
-        d.set_item("solutions", sols)?;
+        d.set_item(intern!(py, "solutions"), sols)?;
         limbs.append(d)?;
     }
-    out.set_item("limbs", limbs)?;
+    out.set_item(intern!(py, "limbs"), limbs)?;
     let bodies = PyList::empty(py);
     for b in &response.solutions {
         let frames = skeleton.forward(&b.pose);
         let d = PyDict::new(py);
-        d.set_item("limbs", b.limbs.clone())?;
-        d.set_item("work_j", b.work.work_j)?;
-        d.set_item("net_potential_j", b.work.net_potential_j)?;
-        d.set_item("error_px", b.error_px)?;
-        d.set_item("converged", b.converged)?;
-        d.set_item("iterations", b.iterations)?;
-        d.set_item("time_us", b.time_us)?;
+        d.set_item(intern!(py, "limbs"), b.limbs.clone())?;
+        d.set_item(intern!(py, "work_j"), b.work.work_j)?;
+        d.set_item(intern!(py, "net_potential_j"), b.work.net_potential_j)?;
+        d.set_item(intern!(py, "error_px"), b.error_px)?;
+        d.set_item(intern!(py, "converged"), b.converged)?;
+        d.set_item(intern!(py, "iterations"), b.iterations)?;
+        d.set_item(intern!(py, "time_us"), b.time_us)?;
         d.set_item(
-            "local_rotations",
+            intern!(py, "local_rotations"),
             rotations_array(py, b.pose.local_rotations.iter().copied()),
         )?;
         d.set_item(
-            "world_rotations",
+            intern!(py, "world_rotations"),
             rotations_array(py, frames.iter().map(|t| t.rotation)),
         )?;
-        d.set_item("positions", positions_array(py, &frames))?;
+        d.set_item(intern!(py, "positions"), positions_array(py, &frames))?;
         bodies.append(d)?;
     }
-    out.set_item("solutions", bodies)?;
+    out.set_item(intern!(py, "solutions"), bodies)?;
     Ok(out)
 }

@@ -297,11 +297,15 @@ class PoseResult:
         }
 
 
+def _joint(actor: Actor, name: str, field: str, i: int) -> int:
+    """``actor.index(name, f"{field}[{i}].joint")``, the field formatted only on failure:
+    formatting it for every mark cost more than the lookups."""
+    index = actor._index.get(name)
+    return actor.index(name, f"{field}[{i}].joint") if index is None else index
+
+
 def _marks(actor: Actor, marks: Sequence[Any], field: str) -> list[tuple[int, float, float]]:
-    return [
-        (actor.index(m.joint, f"{field}[{i}].joint"), float(m.xy[0]), float(m.xy[1]))
-        for i, m in enumerate(marks)
-    ]
+    return [(_joint(actor, m.joint, field, i), float(m.xy[0]), float(m.xy[1])) for i, m in enumerate(marks)]
 
 
 def pose(
@@ -326,7 +330,7 @@ def pose(
         orient=_marks(actor, req.orient, "orient"),
         targets=[
             (
-                actor.index(t.joint, f"targets[{i}].joint"),
+                _joint(actor, t.joint, "targets", i),
                 float(t.xy[0]),
                 float(t.xy[1]),
                 _marks(actor, t.via, f"targets[{i}].via"),
@@ -367,17 +371,17 @@ def orient(
     return [result.orientation, *result.alternatives]
 
 
-def _scores(k: int, s: Mapping[str, Any]) -> dict[str, Any]:
-    """The ``_Scored`` fields of the ``k``-th native solution dict."""
-    return {
-        "rank": k + 1,
-        "work_j": s["work_j"],
-        "net_potential_j": s["net_potential_j"],
-        "error_px": s["error_px"],
-        "converged": s["converged"],
-        "iterations": s["iterations"],
-        "time_us": s["time_us"],
-    }
+def _scores(k: int, s: Mapping[str, Any]) -> tuple[Any, ...]:
+    """The ``_Scored`` fields, in order, of the ``k``-th native solution dict."""
+    return (
+        k + 1,
+        s["work_j"],
+        s["net_potential_j"],
+        s["error_px"],
+        s["converged"],
+        s["iterations"],
+        s["time_us"],
+    )
 
 
 def _result(actor: Actor, raw: Mapping[str, Any]) -> PoseResult:
@@ -387,20 +391,19 @@ def _result(actor: Actor, raw: Mapping[str, Any]) -> PoseResult:
             target=names[limb["target"]],
             chain=[*(names[j] for j in limb["chain"]), names[limb["target"]]],
             solutions=[
-                LimbSolution(**_scores(k, s), local_rotations=s["local_rotations"])
-                for k, s in enumerate(limb["solutions"])
+                LimbSolution(*_scores(k, s), s["local_rotations"]) for k, s in enumerate(limb["solutions"])
             ],
         )
         for limb in raw["limbs"]
     ]
     solutions = [
         Solution(
-            **_scores(k, s),
-            limbs={limb.target: pick + 1 for limb, pick in zip(limbs, s["limbs"], strict=True)},
-            names=names,
-            local_rotations=s["local_rotations"],
-            world_rotations=s["world_rotations"],
-            positions=s["positions"],
+            *_scores(k, s),
+            {limb.target: pick + 1 for limb, pick in zip(limbs, s["limbs"], strict=True)},
+            names,
+            s["local_rotations"],
+            s["world_rotations"],
+            s["positions"],
         )
         for k, s in enumerate(raw["solutions"])
     ]

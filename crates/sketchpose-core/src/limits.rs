@@ -7,6 +7,7 @@
 
 use crate::math::{rotation_between, swing_twist, twist_angle, wrap_angle};
 use nalgebra::{Unit, UnitQuaternion, Vector2, Vector3};
+use std::f64::consts::PI;
 
 /// What rotations a joint may take.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,10 +69,47 @@ impl JointLimit {
     /// Whether [`Self::project`] leaves `delta` as it is (to about 1e-7 rad), without
     /// projecting it.
     pub fn admits(&self, delta: &UnitQuaternion<f64>, bone: &Unit<Vector3<f64>>) -> bool {
+        self.admits_within(delta, bone, &self.bounds())
+    }
+
+    /// [`Self::admits`] with the limit's [`Bounds`] computed beforehand.
+    pub(crate) fn admits_within(
+        &self,
+        delta: &UnitQuaternion<f64>,
+        bone: &Unit<Vector3<f64>>,
+        bounds: &Bounds,
+    ) -> bool {
         match self {
             JointLimit::Free => true,
-            JointLimit::Ball(b) => b.admits(delta, bone),
+            JointLimit::Ball(b) => b.admits(delta, bone, bounds),
             _ => !crate::math::differ(&self.project(delta, bone), delta),
+        }
+    }
+
+    /// The bounds of a ball limit as [`Self::admits_within`] compares them (any for the
+    /// other kinds).
+    pub(crate) fn bounds(&self) -> Bounds {
+        let JointLimit::Ball(b) = self else {
+            return Bounds::default();
+        };
+        // Beyond a half turn a bound excludes nothing.
+        let tan_half = |a: f64, beyond: f64| {
+            if a.abs() >= PI {
+                beyond
+            } else {
+                (a / 2.0).tan()
+            }
+        };
+        let cos_within = |a: f64| if a >= PI { f64::NEG_INFINITY } else { a.cos() };
+        Bounds {
+            twist_tan_half: [
+                tan_half(b.twist[0], f64::NEG_INFINITY),
+                tan_half(b.twist[1], f64::INFINITY),
+            ],
+            swing_cos: [
+                cos_within(b.swing[0].min(b.swing[1])),
+                cos_within(b.swing[0].max(b.swing[1])),
+            ],
         }
     }
 
@@ -117,27 +155,42 @@ impl JointLimit {
     }
 }
 
+/// A ball limit's bounds as the admission test compares them, so that it takes no arc
+/// tangent unless the bone lies between the cone's smaller and larger half-angle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct Bounds {
+    /// tan(min / 2) and tan(max / 2) of the twist range (infinite past a half turn).
+    twist_tan_half: [f64; 2],
+    /// The cosines of the cone's smaller and larger half-angle (-inf past a half turn).
+    swing_cos: [f64; 2],
+}
+
 impl BallLimit {
-    fn admits(&self, delta: &UnitQuaternion<f64>, bone: &Unit<Vector3<f64>>) -> bool {
-        use std::f64::consts::FRAC_PI_2;
+    fn admits(
+        &self,
+        delta: &UnitQuaternion<f64>,
+        bone: &Unit<Vector3<f64>>,
+        bounds: &Bounds,
+    ) -> bool {
         let (swing, twist) = swing_twist(delta, bone);
-        // Half-turn shortcuts before any arc tangent: the twist is within ±π/2 when its
-        // quaternion's axial part is at most its scalar part, and the bone within π/2 of
-        // the cone axis when their dot product is not negative.
-        let (along, w) = (twist.imag().dot(bone).abs(), twist.w.abs());
-        let twist_inside =
-            if along <= w && self.twist[0] <= -FRAC_PI_2 && self.twist[1] >= FRAC_PI_2 {
-                true
-            } else {
-                let angle = twist_angle(&twist, bone);
-                angle >= self.twist[0] && angle <= self.twist[1]
-            };
-        if !twist_inside {
+        // Half the twist angle is atan2(along, w) in [-pi/2, pi/2] once w >= 0 (the angle
+        // pi taken as +pi, as `twist_angle` does), where the tangent is monotone.
+        let (along, w) = (twist.imag().dot(bone), twist.w);
+        let (along, w) = if w < 0.0 || (w == 0.0 && along < 0.0) {
+            (-along, -w)
+        } else {
+            (along, w)
+        };
+        if along < bounds.twist_tan_half[0] * w || along > bounds.twist_tan_half[1] * w {
             return false;
         }
         let direction = swing * bone.into_inner();
-        if direction.dot(&self.axis) >= 0.0 && self.swing[0].min(self.swing[1]) >= FRAC_PI_2 {
+        let cos = direction.dot(&self.axis);
+        if cos >= bounds.swing_cos[0] {
             return true;
+        }
+        if cos < bounds.swing_cos[1] {
+            return false;
         }
         self.ellipse_value(&self.chart(&direction)) <= 1.0
     }
@@ -266,6 +319,25 @@ mod tests {
                 let p = limit.project(&q, &bone);
                 prop_assert!(limit.contains(&p, &bone, 1e-9));
                 prop_assert!(limit.project(&p, &bone).angle_to(&p) < 1e-9);
+            }
+        }
+
+        #[test]
+        fn admits_is_whether_the_projection_leaves_the_rotation(rot in prop::array::uniform3(-3.0f64..3.0)) {
+            let bone = Vector3::x_axis();
+            let q = UnitQuaternion::from_scaled_axis(Vector3::from(rot));
+            let wide = JointLimit::Ball(BallLimit {
+                axis: Vector3::y_axis(),
+                reference: Vector3::z_axis(),
+                swing: [2.0, 3.5],
+                twist: [-4.0, 1.0],
+            });
+            let hinge = JointLimit::Hinge(HingeLimit { axis: Vector3::z_axis(), range: [-0.3, 2.0] });
+            for limit in [shoulder_like(), wide, hinge, JointLimit::Free] {
+                let change = limit.project(&q, &bone).angle_to(&q);
+                // A rotation on a bound itself (where rounding decides) is drawn with
+                // probability zero.
+                prop_assert_eq!(limit.admits(&q, &bone), change < 1e-7, "{:?}: change {}", limit, change);
             }
         }
 

@@ -6,7 +6,7 @@
 //! The root's parent frame is the pose's `world_from_model` placement.
 
 use crate::error::Error;
-use crate::limits::JointLimit;
+use crate::limits::{Bounds, JointLimit};
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
 /// A body segment carried by a joint: its mass and centre of mass in the joint's frame.
@@ -38,6 +38,8 @@ pub struct Skeleton {
     joints: Vec<Joint>,
     children: Vec<Vec<usize>>,
     bones: Vec<Unit<Vector3<f64>>>,
+    /// Each joint's limit bounds, as the admission test compares them.
+    bounds: Vec<Bounds>,
 }
 
 /// A configuration of the actor: where the model sits in the world and every joint's
@@ -117,10 +119,12 @@ impl Skeleton {
                 Unit::try_new(toward, 1e-12).unwrap_or(Vector3::y_axis())
             })
             .collect();
+        let bounds = joints.iter().map(|j| j.limit.bounds()).collect();
         Ok(Self {
             joints,
             children,
             bones,
+            bounds,
         })
     }
 
@@ -151,6 +155,11 @@ impl Skeleton {
     /// The rest bone direction of a joint in its own rest frame (towards its first child).
     pub fn bone(&self, index: usize) -> &Unit<Vector3<f64>> {
         &self.bones[index]
+    }
+
+    /// Joint `index`'s limit bounds for [`crate::JointLimit::admits_within`].
+    pub(crate) fn bounds(&self, index: usize) -> &Bounds {
+        &self.bounds[index]
     }
 
     /// The total mass of all segments.

@@ -6,7 +6,7 @@ use super::chain::{Chain, Goal};
 use super::posechain::LimbOutcome;
 use super::SolverOptions;
 use crate::camera::{Camera, Ray};
-use crate::limits::JointLimit;
+use crate::limits::{Bounds, JointLimit};
 use crate::skeleton::{Pose, Skeleton};
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 use smallvec::SmallVec;
@@ -28,6 +28,7 @@ pub(crate) struct Linkage<'a> {
     pub(crate) rest: PerJoint<UnitQuaternion<f64>>,
     pub(crate) bones: PerJoint<Unit<Vector3<f64>>>,
     pub(crate) limits: PerJoint<&'a JointLimit>,
+    pub(crate) bounds: PerJoint<&'a Bounds>,
     pub(crate) locals: PerJoint<UnitQuaternion<f64>>,
     /// Positions of the chain joints and, last, of the effector.
     pub(crate) p: PerJoint<Point3<f64>>,
@@ -56,6 +57,7 @@ impl<'a> Linkage<'a> {
                 .collect(),
             bones: chain.joints.iter().map(|&j| *skeleton.bone(j)).collect(),
             limits: chain.joints.iter().map(|&j| &joint(j).limit).collect(),
+            bounds: chain.joints.iter().map(|&j| skeleton.bounds(j)).collect(),
             locals: chain
                 .joints
                 .iter()

@@ -430,9 +430,13 @@ impl<'a> Limb<'a> {
         hi: usize,
         target: &Point3<f64>,
     ) -> Option<UnitQuaternion<f64>> {
-        let (limit, bone) = (self.link.limits[k], &self.link.bones[k]);
+        let (limit, bone, bounds) = (
+            self.link.limits[k],
+            &self.link.bones[k],
+            self.link.bounds[k],
+        );
         self.carrying_deltas(k, hi, target)
-            .find(|delta| limit.admits(delta, bone))
+            .find(|delta| limit.admits_within(delta, bone, bounds))
             .map(|delta| self.link.rest[k] * delta)
     }
 

@@ -35,30 +35,40 @@ pub fn enumerate_limb(
     options: &SolverOptions,
     count: usize,
 ) -> Vec<LimbSolution> {
-    enumerate_limb_after(skeleton, start, chain, goals, camera, options, count, None)
+    enumerate_limb_after(
+        skeleton,
+        (start, &skeleton.forward(start)),
+        chain,
+        &skeleton.subtree(chain.joints[0]),
+        goals,
+        camera,
+        options,
+        count,
+        None,
+    )
 }
 
-/// [`enumerate_limb`] given its first solve, the plain [`crate::pose_limb`] from `start`
-/// with its work and time, when that is already known.
+/// [`enumerate_limb`] given the start's frames, the joints the limb carries and, when
+/// already known, its first solve: the plain [`crate::pose_limb`] from `start` with its
+/// work and time.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn enumerate_limb_after(
     skeleton: &Skeleton,
-    start: &Pose,
+    (start, start_frames): (&Pose, &[Isometry3<f64>]),
     chain: &Chain,
+    carried: &[usize],
     goals: &[Goal],
     camera: &Camera,
     options: &SolverOptions,
     count: usize,
     mut first: Option<LimbSolution>,
 ) -> Vec<LimbSolution> {
-    let start_frames = skeleton.forward(start);
-    let carried = skeleton.subtree(chain.joints[0]);
     let cost = |outcome: &LimbOutcome| {
         limb_work(
             skeleton,
             start,
-            &start_frames,
-            &carried,
+            start_frames,
+            carried,
             chain,
             &outcome.local_rotations,
         )

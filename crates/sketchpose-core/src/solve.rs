@@ -165,19 +165,21 @@ pub fn solve_in_view(
         first_solves(skeleton, request, &limbs, &orientation)
     };
     let start = skeleton.rest_pose(orientation.world_from_model);
+    let start_frames = skeleton.forward(&start);
 
     let count = request.solutions.max(1);
     let results: Vec<LimbResult> = limbs
         .into_iter()
         .zip(firsts)
-        .map(|((target, chain, goals), first)| LimbResult {
-            target,
+        .map(|(task, first)| LimbResult {
+            target: task.target,
             solutions: if request.method == Method::PoseChain {
                 enumerate_limb_after(
                     skeleton,
-                    &start,
-                    &chain,
-                    &goals,
+                    (&start, &start_frames),
+                    &task.chain,
+                    &task.carried,
+                    &task.goals,
                     &orientation.camera,
                     &request.solver,
                     count,
@@ -186,7 +188,7 @@ pub fn solve_in_view(
             } else {
                 vec![first]
             },
-            chain,
+            chain: task.chain,
         })
         .collect();
     // Combination cost: work, with a solution that fits worse than its limb's best
@@ -250,7 +252,14 @@ fn compose(start: &Pose, limbs: &[LimbResult], picks: Vec<usize>) -> BodySolutio
     body
 }
 
-type Limb = (usize, Chain, Vec<Goal>);
+/// A target's limb as the request poses it.
+struct LimbTask {
+    target: usize,
+    chain: Chain,
+    goals: Vec<Goal>,
+    /// The limb's joints and all they carry, whose work it costs.
+    carried: Vec<usize>,
+}
 
 /// Chooses among the orientation hypotheses with the whole body (DESIGN §4.1): among
 /// those that fit the torso marks about as well as the best, the one whose limbs reach
@@ -261,7 +270,7 @@ type Limb = (usize, Chain, Vec<Goal>);
 fn choose_orientation(
     skeleton: &Skeleton,
     request: &Request,
-    limbs: &[Limb],
+    limbs: &[LimbTask],
     candidates: &[Orientation],
 ) -> (usize, Vec<LimbSolution>) {
     let best_rms = candidates[0].rms_px;
@@ -308,31 +317,30 @@ fn choose_orientation(
 fn first_solves(
     skeleton: &Skeleton,
     request: &Request,
-    limbs: &[Limb],
+    limbs: &[LimbTask],
     o: &Orientation,
 ) -> Vec<LimbSolution> {
     let start = skeleton.rest_pose(o.world_from_model);
     let start_frames = skeleton.forward(&start);
     limbs
         .iter()
-        .map(|(_, chain, goals)| {
+        .map(|task| {
             let clock = Instant::now();
             let limb = request.method.pose_limb(
                 skeleton,
                 &start,
-                chain,
-                goals,
+                &task.chain,
+                &task.goals,
                 &o.camera,
                 &request.solver,
             );
             let time_us = clock.elapsed().as_secs_f64() * 1e6;
-            let carried = skeleton.subtree(chain.joints[0]);
             let work = limb_work(
                 skeleton,
                 &start,
                 &start_frames,
-                &carried,
-                chain,
+                &task.carried,
+                &task.chain,
                 &limb.local_rotations,
             );
             LimbSolution {
@@ -454,8 +462,8 @@ fn check_rigid(skeleton: &Skeleton, joints: &[usize]) -> Result<(), Error> {
 
 /// The chain and goals of each target; via marks must lie on the target's limb and limbs
 /// must not overlap.
-fn limb_chains(skeleton: &Skeleton, targets: &[Target]) -> Result<Vec<Limb>, Error> {
-    let mut out: Vec<Limb> = Vec::with_capacity(targets.len());
+fn limb_chains(skeleton: &Skeleton, targets: &[Target]) -> Result<Vec<LimbTask>, Error> {
+    let mut out: Vec<LimbTask> = Vec::with_capacity(targets.len());
     for (i, t) in targets.iter().enumerate() {
         let field = format!("targets[{i}].joint");
         let name = |j: usize| skeleton.joint(j).name.clone();
@@ -496,17 +504,21 @@ fn limb_chains(skeleton: &Skeleton, targets: &[Target]) -> Result<Vec<Limb>, Err
             });
         }
         let carried = skeleton.subtree(chain.joints[0]);
-        for (other, other_chain, _) in &out {
-            let other_carried = skeleton.subtree(other_chain.joints[0]);
-            if carried.iter().any(|j| other_carried.contains(j)) {
+        for other in &out {
+            if carried.iter().any(|j| other.carried.contains(j)) {
                 return Err(Error::BadTarget {
                     field,
                     joint: name(t.joint),
-                    reason: format!("its limb overlaps the limb of {}; mark intermediate joints as via marks instead", name(*other)),
+                    reason: format!("its limb overlaps the limb of {}; mark intermediate joints as via marks instead", name(other.target)),
                 });
             }
         }
-        out.push((t.joint, chain, goals));
+        out.push(LimbTask {
+            target: t.joint,
+            chain,
+            goals,
+            carried,
+        });
     }
     Ok(out)
 }

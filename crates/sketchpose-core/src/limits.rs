@@ -66,6 +66,20 @@ impl JointLimit {
         }
     }
 
+    /// [`Self::project`] with the limit's [`Bounds`] computed beforehand, so that a ball
+    /// joint's feasible rotation is recognised without arc tangents.
+    pub(crate) fn project_within(
+        &self,
+        delta: &UnitQuaternion<f64>,
+        bone: &Unit<Vector3<f64>>,
+        bounds: &Bounds,
+    ) -> UnitQuaternion<f64> {
+        match self {
+            JointLimit::Ball(b) if b.admits(delta, bone, bounds) => *delta,
+            _ => self.project(delta, bone),
+        }
+    }
+
     /// Whether [`Self::project`] leaves `delta` as it is (to about 1e-7 rad), without
     /// projecting it.
     pub fn admits(&self, delta: &UnitQuaternion<f64>, bone: &Unit<Vector3<f64>>) -> bool {

@@ -119,7 +119,8 @@ impl<'a> Linkage<'a> {
         let wp = self.parent_rotation(k);
         let wanted = wp.inverse() * world_turn * wp * self.locals[k];
         let delta = self.rest[k].inverse() * wanted;
-        self.locals[k] = self.rest[k] * self.limits[k].project(&delta, &self.bones[k]);
+        self.locals[k] =
+            self.rest[k] * self.limits[k].project_within(&delta, &self.bones[k], self.bounds[k]);
     }
 
     /// The world axis of hinge joint `k`.

@@ -282,8 +282,8 @@ impl<'a> Limb<'a> {
     fn turned(&self, k: usize, world_turn: &UnitQuaternion<f64>) -> (UnitQuaternion<f64>, bool) {
         let wanted = self.wanted(k, world_turn);
         let delta = self.link.rest[k].inverse() * wanted;
-        let projected =
-            self.link.rest[k] * self.link.limits[k].project(&delta, &self.link.bones[k]);
+        let projected = self.link.rest[k]
+            * self.link.limits[k].project_within(&delta, &self.link.bones[k], self.link.bounds[k]);
         (projected, crate::math::differ(&projected, &wanted))
     }
 

@@ -17,9 +17,33 @@ pub(crate) fn rising_roots(p: &[f64; 5], lo: f64, hi: f64) -> Roots {
         return roots;
     }
     let dp = [p[1], 2.0 * p[2], 3.0 * p[3], 4.0 * p[4]];
-    isolated(p, &dp, &cubic_sign_changes(&dp, lo, hi), lo, hi, |rising| {
-        rising
-    })
+    isolated(p, &dp, &cubic_roots(&dp), lo, hi, |rising| rising)
+}
+
+/// The real roots of the cubic `p` (leading coefficient non-zero), ascending, in closed
+/// form (Numerical Recipes §5.6: Viète's cosines for three, Cardano's cube roots for one),
+/// to rounding of their size. Quicker than refining each, and precise enough to split
+/// the quartic into monotone pieces: a turning point off by rounding moves a piece's end
+/// by as much, which a root could only straddle at a multiple root.
+fn cubic_roots(p: &[f64; 4]) -> SmallVec<[f64; 3]> {
+    let (a, b, c) = (p[2] / p[3], p[1] / p[3], p[0] / p[3]);
+    let q = (a * a - 3.0 * b) / 9.0;
+    let r = (2.0 * a * a * a - 9.0 * a * b + 27.0 * c) / 54.0;
+    let shift = a / 3.0;
+    if r * r < q * q * q {
+        let theta = (r / (q * q * q).sqrt()).clamp(-1.0, 1.0).acos();
+        let scale = -2.0 * q.sqrt();
+        let turn = 2.0 * std::f64::consts::PI;
+        let mut roots: SmallVec<[f64; 3]> = (0..3)
+            .map(|k| scale * ((theta + turn * k as f64) / 3.0).cos() - shift)
+            .collect();
+        roots.sort_unstable_by(f64::total_cmp);
+        roots
+    } else {
+        let big = -r.signum() * (r.abs() + (r * r - q * q * q).sqrt()).cbrt();
+        let small = if big == 0.0 { 0.0 } else { q / big };
+        smallvec::smallvec![big + small - shift]
+    }
 }
 
 /// The roots of the cubic `p` in `(lo, hi)` where it changes sign, ascending.
@@ -28,9 +52,11 @@ pub(crate) fn cubic_sign_changes(p: &[f64; 4], lo: f64, hi: f64) -> Roots {
         return quadratic_sign_changes(&[p[0], p[1], p[2]], lo, hi);
     }
     let dp = [p[1], 2.0 * p[2], 3.0 * p[3]];
-    isolated(p, &dp, &quadratic_sign_changes(&dp, lo, hi), lo, hi, |_| {
-        true
-    })
+    let turns: SmallVec<[f64; 2]> = quadratic_sign_changes(&dp, lo, hi)
+        .iter()
+        .map(|r| r.0)
+        .collect();
+    isolated(p, &dp, &turns, lo, hi, |_| true)
 }
 
 /// The roots of the quadratic `p` in `(lo, hi)` where it changes sign, ascending.
@@ -61,19 +87,20 @@ pub(crate) fn quadratic_sign_changes(p: &[f64; 3], lo: f64, hi: f64) -> Roots {
 }
 
 /// The sign changes of `p` in `(lo, hi)` that `wanted` accepts by direction, given the
-/// roots of its derivative `dp` there: between consecutive ones `p` is monotone, so each
-/// sign change holds exactly one root.
+/// roots of its derivative `dp` (ascending; those outside are skipped): between
+/// consecutive ones `p` is monotone, so each sign change holds exactly one root.
 fn isolated<const N: usize, const M: usize>(
     p: &[f64; N],
     dp: &[f64; M],
-    turns: &Roots,
+    turns: &[f64],
     lo: f64,
     hi: f64,
     wanted: impl Fn(bool) -> bool,
 ) -> Roots {
     let mut roots = Roots::new();
     let mut a = (lo, eval(p, lo));
-    for b in turns.iter().map(|r| r.0).chain([hi]) {
+    let inside = turns.iter().copied().filter(|&x| x > lo && x < hi);
+    for b in inside.chain([hi]) {
         let b = (b, eval(p, b));
         let rising = b.1 > 0.0;
         if (a.1 < 0.0) != (b.1 < 0.0) && a.1 != 0.0 && b.1 != 0.0 && wanted(rising) {

@@ -399,33 +399,34 @@ fn validate_camera(request: &Request) -> Result<Vector2<f64>, Error> {
 
 fn validate_marks(skeleton: &Skeleton, request: &Request) -> Result<(), Error> {
     let [width, height] = request.image_size;
-    let check = |field: String, joint: usize, pixel: &Vector2<f64>| -> Result<(), Error> {
+    // `field` names the mark; it is formatted only for an error.
+    let check = |field: &dyn Fn() -> String, joint: usize, pixel: &Vector2<f64>| {
         if joint >= skeleton.len() {
             return Err(Error::UnknownJoint {
-                field: format!("{field}.joint"),
+                field: format!("{}.joint", field()),
                 index: joint,
                 count: skeleton.len(),
             });
         }
         if let Some(v) = pixel.iter().find(|v| !v.is_finite()) {
             return Err(Error::NonFinite {
-                field: format!("{field}.xy"),
+                field: format!("{}.xy", field()),
                 value: *v,
             });
         }
         if pixel.x < 0.0 || pixel.y < 0.0 || pixel.x > width || pixel.y > height {
             return Err(Error::MarkOutsideImage {
-                field: format!("{field}.xy"),
+                field: format!("{}.xy", field()),
                 x: pixel.x,
                 y: pixel.y,
                 width,
                 height,
             });
         }
-        Ok(())
+        Ok::<(), Error>(())
     };
     for (i, m) in request.orient.iter().enumerate() {
-        check(format!("orient[{i}]"), m.joint, &m.pixel)?;
+        check(&|| format!("orient[{i}]"), m.joint, &m.pixel)?;
         if request.orient[..i].iter().any(|o| o.joint == m.joint) {
             return Err(Error::DuplicateJoint {
                 field: format!("orient[{i}].joint"),
@@ -434,9 +435,9 @@ fn validate_marks(skeleton: &Skeleton, request: &Request) -> Result<(), Error> {
         }
     }
     for (i, t) in request.targets.iter().enumerate() {
-        check(format!("targets[{i}]"), t.joint, &t.pixel)?;
+        check(&|| format!("targets[{i}]"), t.joint, &t.pixel)?;
         for (k, v) in t.via.iter().enumerate() {
-            check(format!("targets[{i}].via[{k}]"), v.joint, &v.pixel)?;
+            check(&|| format!("targets[{i}].via[{k}]"), v.joint, &v.pixel)?;
         }
     }
     Ok(())

@@ -267,7 +267,7 @@ fn levenberg_marquardt<const P: usize, S: Clone>(
         let candidate = step(&state, &delta);
         match system(&candidate) {
             Some(next) if next.0 <= *cost => {
-                let small = delta.norm() < 1e-12 || (*cost - next.0) <= 1e-15 * cost.max(1e-300);
+                let small = delta.norm() < 1e-12 || (*cost - next.0) <= 1e-10 * cost.max(1e-300);
                 state = candidate;
                 current = next;
                 mu = (mu / 3.0).max(1e-12);

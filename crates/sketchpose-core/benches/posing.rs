@@ -7,8 +7,8 @@ mod support;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use nalgebra::{Isometry3, Point3, Translation3, Vector2, Vector3};
 use sketchpose_core::{
-    orient, pose_limb, solve, Camera, CameraModel, Chain, Goal, Mark, OrientOptions, Projection,
-    Request, SolverOptions, Target,
+    orient, pose_limb, solve, Camera, CameraModel, Chain, Goal, OrientOptions, Projection,
+    SolverOptions,
 };
 use support::{default_actor, random_limb, Rng};
 
@@ -89,40 +89,7 @@ fn orientation(c: &mut Criterion) {
 
 fn demo_request(c: &mut Criterion) {
     let s = default_actor();
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../python/sketchpose/data/char4/request.json");
-    let json: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let mark = |m: &serde_json::Value| Mark {
-        joint: s.find(m["joint"].as_str().unwrap()).unwrap(),
-        pixel: Vector2::new(m["xy"][0].as_f64().unwrap(), m["xy"][1].as_f64().unwrap()),
-    };
-    let request = Request::new(
-        [
-            json["image"]["width"].as_f64().unwrap(),
-            json["image"]["height"].as_f64().unwrap(),
-        ],
-        CameraModel::WeakPerspective,
-        json["orient"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(mark)
-            .collect(),
-        json["targets"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|t| {
-                let m = mark(t);
-                Target {
-                    joint: m.joint,
-                    pixel: m.pixel,
-                    via: t["via"].as_array().unwrap().iter().map(mark).collect(),
-                }
-            })
-            .collect(),
-    );
+    let request = support::demo_request(&s);
     c.bench_function("demo request end to end (solve, char4)", |b| {
         b.iter(|| black_box(solve(&s, &request).unwrap()))
     });

@@ -1,5 +1,6 @@
 //! Per-case timing distribution (median and p95 over cases), which criterion's per-closure
-//! mean hides: each case is timed over many repetitions, then the cases are ranked.
+//! mean hides: each case is timed over many repetitions, then the cases are ranked; the demo
+//! request is timed call by call.
 //! Run with `cargo bench -p sketchpose-core --bench report`.
 
 #[path = "../tests/support/mod.rs"]
@@ -7,7 +8,8 @@ mod support;
 
 use nalgebra::{Isometry3, Point3, Translation3, Vector2, Vector3};
 use sketchpose_core::{
-    orient, pose_limb, Camera, CameraModel, Chain, Goal, OrientOptions, Projection, SolverOptions,
+    orient, pose_limb, solve, Camera, CameraModel, Chain, Goal, OrientOptions, Projection,
+    SolverOptions,
 };
 use std::hint::black_box;
 use std::time::Instant;
@@ -108,4 +110,13 @@ fn main() {
         })
         .collect();
     summary("orientation from 5 marks (1 px noise, random views)", views);
+
+    let request = support::demo_request(&s);
+    let requests: Vec<f64> = (0..2000)
+        .map(|_| time_us(1, || drop(black_box(solve(&s, &request).unwrap()))))
+        .collect();
+    summary(
+        "the demo request end to end (solve, char4), per request",
+        requests,
+    );
 }

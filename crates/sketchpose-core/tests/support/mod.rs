@@ -2,9 +2,12 @@
 //! rotations, and an approximate-equality macro.
 #![allow(dead_code, unreachable_pub)]
 
-use nalgebra::{Quaternion, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Quaternion, Unit, UnitQuaternion, Vector2, Vector3};
 use serde_json::Value;
-use sketchpose_core::{BallLimit, Chain, HingeLimit, Joint, JointLimit, Pose, Segment, Skeleton};
+use sketchpose_core::{
+    BallLimit, CameraModel, Chain, HingeLimit, Joint, JointLimit, Mark, Pose, Request, Segment,
+    Skeleton, Target,
+};
 use std::path::PathBuf;
 
 pub fn testdata(name: &str) -> PathBuf {
@@ -123,4 +126,42 @@ pub fn random_limb(rng: &mut Rng, s: &Skeleton, chain: &Chain, start: &Pose) -> 
             joint.rest_rotation * joint.limit.project(&rng.rotation(), s.bone(j));
     }
     pose
+}
+
+/// The demo request (`python/sketchpose/data/char4/request.json`, AnimatedDrawings char4)
+/// for `s`.
+pub fn demo_request(s: &Skeleton) -> Request {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../python/sketchpose/data/char4/request.json");
+    let json: Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let mark = |m: &Value| Mark {
+        joint: s.find(m["joint"].as_str().unwrap()).unwrap(),
+        pixel: Vector2::new(m["xy"][0].as_f64().unwrap(), m["xy"][1].as_f64().unwrap()),
+    };
+    Request::new(
+        [
+            json["image"]["width"].as_f64().unwrap(),
+            json["image"]["height"].as_f64().unwrap(),
+        ],
+        CameraModel::WeakPerspective,
+        json["orient"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(mark)
+            .collect(),
+        json["targets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| {
+                let m = mark(t);
+                Target {
+                    joint: m.joint,
+                    pixel: m.pixel,
+                    via: t["via"].as_array().unwrap().iter().map(mark).collect(),
+                }
+            })
+            .collect(),
+    )
 }

@@ -6,6 +6,8 @@
 - ``GET  /api/actors/default``   the default actor (``Actor.to_json()``) and its posable chains
 - ``POST /api/actors``           upload a rig file (multipart field ``file``: .bvh, .glb, .gltf)
 - ``POST /api/pose``             a v1 request in, the v1 response out
+- ``POST /api/export?format=``   a pose the page shows (``sketchpose-pose`` JSON) out as a
+                                 ``bvh``, ``glb`` or ``json`` file in the actor's own layout
 - ``GET  /api/demo``             the bundled drawing's request; ``/api/demo/texture.png`` its picture
 - ``GET  /api/openapi.json``     the OpenAPI description
 
@@ -35,6 +37,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any
 
+import numpy as np
 import uvicorn
 from fastapi import FastAPI, File, Query, Request, UploadFile
 from fastapi.exceptions import RequestValidationError
@@ -50,6 +53,7 @@ from . import __version__
 from .api import Actor, PoseResult, pose
 from .demo import DEMO_DIR
 from .request import PoseRequest, parse_request
+from .rigs.export import FORMATS, Posed, export_bvh, export_pose_json
 
 __all__ = [
     "DEFAULT_MAX_UPLOAD_BYTES",
@@ -241,6 +245,54 @@ _REQUEST_BODY = {
 }
 
 
+_EXPORT_TYPES = {"bvh": "text/plain; charset=utf-8", "glb": "model/gltf-binary", "json": "application/json"}
+
+
+def _number_list(value: Any, length: int, field: str) -> list[float]:
+    ok = (
+        isinstance(value, list)
+        and len(value) == length
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+    )
+    if not ok or not np.all(np.isfinite(value)):
+        raise ApiError(
+            400, "InvalidPose", f"{field}: expected {length} finite numbers, got {value!r:.60}", field
+        )
+    return [float(v) for v in value]
+
+
+def _posed(actor: Actor, body: Any) -> Posed:
+    """The pose of a ``sketchpose-pose`` document (the web page's "Export pose": every
+    joint's ``local_rotation``, the root's ``world_rotation`` and ``position``), checked."""
+    if not isinstance(body, dict) or body.get("format") != "sketchpose-pose" or body.get("version") != 1:
+        raise ApiError(
+            400, "InvalidPose", "request: expected a sketchpose-pose document (format, version 1, joints)"
+        )
+    joints = body.get("joints")
+    if not isinstance(joints, dict):
+        raise ApiError(400, "InvalidPose", "joints: expected an object of joint poses", "joints")
+    rotations = []
+    for i, name in enumerate(actor.names):
+        joint = joints.get(name)
+        if not isinstance(joint, dict):
+            raise ApiError(
+                400,
+                "InvalidPose",
+                f"joints.{name}: missing; the pose needs every joint of the actor",
+                f"joints.{name}",
+            )
+        key = "world_rotation" if i == 0 else "local_rotation"
+        q = np.array(_number_list(joint.get(key), 4, f"joints.{name}.{key}"))
+        if np.linalg.norm(q) < 1e-6:
+            raise ApiError(
+                400, "InvalidPose", f"joints.{name}.{key}: a rotation cannot be zero", f"joints.{name}.{key}"
+            )
+        rotations.append(q / np.linalg.norm(q))
+    root = actor.names[0]
+    position = _number_list(joints[root].get("position"), 3, f"joints.{root}.position")
+    return Posed(np.array(rotations), np.array(position))
+
+
 def _method_only_differs(route: BaseRoute, request: Request) -> bool:
     return isinstance(route, APIRoute) and route.matches(request.scope)[0] == Match.PARTIAL
 
@@ -344,6 +396,46 @@ def create_app(
         # The solve releases the GIL; run it off the event loop.
         result = await run_in_threadpool(lambda: pose(actor, req, view=view))
         return JSONResponse(_pose_json(result, limb_poses))
+
+    @app.post("/api/export")
+    async def export_pose(
+        request: Request,
+        asked: Annotated[str, Query(alias="format", description="bvh, glb or json")] = "bvh",
+    ) -> Response:
+        fmt = asked.lower()
+        if fmt not in FORMATS:
+            raise ApiError(
+                400,
+                "UnknownFormat",
+                f"format: unknown format {asked!r}; expected {', '.join(FORMATS)}",
+                "format",
+            )
+        kind = request.headers.get("content-type", "").split(";")[0].strip().lower()
+        if kind != "application/json":
+            raise ApiError(
+                415,
+                "UnsupportedMediaType",
+                f"request: expected Content-Type application/json, got {kind or 'none'!r}",
+            )
+        try:
+            body = json.loads(await request.body())
+        except (ValueError, UnicodeDecodeError) as e:
+            raise ApiError(400, "InvalidJson", f"request: not JSON ({_one_line(str(e))})") from None
+        name = body.get("actor", "default") if isinstance(body, dict) else "default"
+        if not isinstance(name, str):
+            raise ApiError(400, "InvalidPose", f"actor: expected an actor id, got {name!r:.60}", "actor")
+        actor = actors.get(name)
+        posed = _posed(actor, body)
+        if fmt == "bvh":
+            content: bytes | str = export_bvh(actor, posed)
+        elif fmt == "glb":
+            from .rigs.gltf import export_glb
+
+            content = export_glb(actor, posed)
+        else:
+            content = json.dumps(export_pose_json(actor, posed), indent=2, allow_nan=False) + "\n"
+        headers = {"Content-Disposition": f'attachment; filename="pose.{fmt}"'}
+        return Response(content, media_type=_EXPORT_TYPES[fmt], headers=headers)
 
     @app.get("/api/demo")
     def demo() -> dict[str, Any]:

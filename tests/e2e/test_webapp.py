@@ -13,8 +13,11 @@ from typing import Any
 import numpy as np
 import pytest
 from conftest import App
+from scipy.spatial.transform import Rotation
 
+import sketchpose as sp
 from sketchpose.demo import DEMO_DIR
+from sketchpose.rigs import frame_placement
 
 DEMO = json.loads((DEMO_DIR / "request.json").read_text())
 
@@ -189,6 +192,28 @@ def test_export_pose(app: App) -> None:
         parent = np.asarray(pose["joints"][parents[name]]["world_rotation"])
         w = _qmul(parent, np.asarray(j["local_rotation"]))
         assert abs(abs(float(w @ np.asarray(j["world_rotation"]))) - 1) < 1e-9, name
+
+
+@pytest.mark.parametrize("fmt", ["bvh", "glb"])
+def test_export_the_shown_pose_as_a_file(app: App, fmt: str, tmp_path: Path) -> None:
+    """The page's pose, limb choices included, downloads as a file the rig reader reads
+    back with every joint where the page shows it."""
+    with app.page.expect_download() as info:
+        app.page.click(f"#export-{fmt}")
+    assert info.value.suggested_filename == f"pose.{fmt}"
+    path = tmp_path / f"pose.{fmt}"
+    info.value.save_as(path)
+    actor = sp.Actor.load(path)
+    binding = actor.rig
+    assert binding is not None
+    if fmt == "bvh":
+        local, shift = frame_placement(binding, *binding.rig.source.frame(0))
+        positions, _ = actor.forward(local, None, shift)
+    else:
+        positions = Rotation.from_quat(binding.model_from_file).inv().apply(actor.rest_positions())
+    s = app.state()
+    for name, p in zip(actor.names, positions, strict=True):
+        assert np.linalg.norm(p - _position(s, name)) < 2e-5, name
 
 
 def _qmul(a: np.ndarray, b: np.ndarray) -> np.ndarray:

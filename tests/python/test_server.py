@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from scipy.spatial.transform import Rotation
 
 import sketchpose as sp
 from sketchpose.request import validate_response
@@ -285,6 +286,49 @@ def test_an_uploaded_rig_is_posed_by_its_own_joint_names(client: TestClient) -> 
         assert np.linalg.norm(h[:2] / h[2] - px(name)) < 1.0, name
 
 
+def test_an_uploaded_rig_exports_in_its_own_layout(client: TestClient, tmp_path: Path) -> None:
+    rig = RIGS / "cmu_jumping_jacks_excerpt_30fps.bvh"
+    upload = client.post("/api/actors", files={"file": (rig.name, rig.read_bytes())}).json()
+    joints_json = upload["actor"]["joints"]
+    rest = {j["name"]: np.array(j["rest_position"]) for j in joints_json}
+    local = {j["name"]: Rotation.from_quat(j["rest_rotation"]) for j in joints_json}
+    world: dict[str, Rotation] = {}
+    for j in joints_json:  # parents first
+        parent = j["parent"]
+        world[j["name"]] = local[j["name"]] if parent is None else world[parent] * local[j["name"]]
+    # The rest pose with the left elbow turned a quarter turn about its own x.
+    quarter = Rotation.from_rotvec([np.pi / 2, 0, 0])
+    poses = {
+        n: {"local_rotation": q.as_quat().tolist(), "position": rest[n].tolist()} for n, q in local.items()
+    }
+    poses["LeftElbow"]["local_rotation"] = (local["LeftElbow"] * quarter).as_quat().tolist()
+    root = joints_json[0]["name"]
+    poses[root]["world_rotation"] = world[root].as_quat().tolist()
+    doc = {"format": "sketchpose-pose", "version": 1, "actor": upload["id"], "joints": poses}
+    r = client.post("/api/export?format=bvh", json=doc)
+    assert r.status_code == 200, r.text
+
+    def layout(text: str) -> list[list[str]]:
+        head = text.split("MOTION")[0]
+        return [
+            line.split()
+            for line in head.splitlines()
+            if line.split()[:1] in (["ROOT"], ["JOINT"], ["CHANNELS"])
+        ]
+
+    assert layout(r.text) == layout(rig.read_text())  # the clip's own hierarchy and channels
+    back = _read_back(tmp_path, "pose.bvh", r.content)
+    # Every joint above and beside the elbow stays at rest; the forearm turns with it.
+    for name in ("Hips", "LeftShoulder", "LeftElbow", "RightWrist"):
+        assert np.linalg.norm(back[name] - rest[name]) < 1e-9, name
+    elbow = world["LeftElbow"]
+    expected = rest["LeftElbow"] + (elbow * quarter * elbow.inv()).apply(
+        rest["LeftWrist"] - rest["LeftElbow"]
+    )
+    assert np.linalg.norm(expected - rest["LeftWrist"]) > 0.05  # the turn moves the wrist
+    assert np.linalg.norm(back["LeftWrist"] - expected) < 1e-9
+
+
 def test_missing_upload_field(client: TestClient) -> None:
     _error(client.post("/api/actors"), 422, "file")
 
@@ -345,3 +389,125 @@ def test_no_input_gives_a_500(client: TestClient, request_json: dict, path: str,
     assert r.status_code in (200, 400), r.text
     if r.status_code == 400:
         assert r.json()["error"]["message"]
+
+
+# ------------------------------------------------------------------ export
+
+
+@pytest.fixture(scope="module")
+def posed_demo(client: TestClient, demo_json: dict) -> dict:
+    """The page's "Export pose" document for the demo's best solution (its joints are the
+    v1 response's)."""
+    req = copy.deepcopy(demo_json)
+    req["image"].pop("path")
+    body = client.post("/api/pose", json=req).json()
+    return {
+        "format": "sketchpose-pose",
+        "version": 1,
+        "actor": "default",
+        "joints": body["solutions"][0]["joints"],
+    }
+
+
+def _read_back(tmp_path: Path, name: str, content: bytes) -> dict[str, np.ndarray]:
+    """Joint positions of an exported file's first frame, read as a rig file."""
+    from sketchpose.rigs import frame_placement
+
+    path = tmp_path / name
+    path.write_bytes(content)
+    again = sp.Actor.load(path)
+    binding = again.rig
+    assert binding is not None
+    if binding.rig.kind == "bvh":
+        local, shift = frame_placement(binding, *binding.rig.source.frame(0))
+        positions, _ = again.forward(local, None, shift)
+    else:
+        # A posed GLB's nodes hold the pose; it may read back with other detected axes.
+        positions = Rotation.from_quat(binding.model_from_file).inv().apply(again.rest_positions())
+    return dict(zip(again.names, positions, strict=True))
+
+
+@pytest.mark.parametrize("fmt", ["bvh", "glb"])
+def test_an_exported_pose_reads_back_at_the_solved_positions(
+    client: TestClient, posed_demo: dict, tmp_path: Path, fmt: str
+) -> None:
+    r = client.post(f"/api/export?format={fmt}", json=posed_demo)
+    assert r.status_code == 200, r.text
+    assert r.headers["content-disposition"] == f'attachment; filename="pose.{fmt}"'
+    back = _read_back(tmp_path, f"pose.{fmt}", r.content)
+    # The file's own reader and forward kinematics against the solver's world positions.
+    tolerance = 1e-6 if fmt == "bvh" else 2e-5  # GLB stores float32
+    for name, joint in posed_demo["joints"].items():
+        assert np.linalg.norm(back[name] - np.array(joint["position"])) < tolerance, name
+
+
+def test_an_exported_json_pose_has_every_joint(client: TestClient, posed_demo: dict, actor: sp.Actor) -> None:
+    r = client.post("/api/export?format=json", json=posed_demo)
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert list(body) == actor.names
+    np.testing.assert_allclose(
+        body["Hips"]["rotation"], posed_demo["joints"]["Hips"]["world_rotation"], atol=1e-12
+    )
+    np.testing.assert_allclose(
+        body["LeftLeg"]["rotation"], posed_demo["joints"]["LeftLeg"]["local_rotation"], atol=1e-12
+    )
+
+
+@pytest.mark.parametrize(
+    ("edit", "status", "words"),
+    [
+        (lambda d: d["joints"].pop("LeftArm"), 400, ["joints.LeftArm", "missing"]),
+        (
+            lambda d: d["joints"]["Hips"].update(position=[0, "up", 1]),
+            400,
+            ["joints.Hips.position", "3 finite"],
+        ),
+        (
+            lambda d: d["joints"]["LeftLeg"].update(local_rotation=[0, 0, 0, 0]),
+            400,
+            ["joints.LeftLeg", "zero"],
+        ),
+        (
+            lambda d: d["joints"]["Neck"].update(local_rotation=[1e400, 0, 0, 1]),
+            400,
+            ["joints.Neck", "finite"],
+        ),
+        (lambda d: d.update(actor="upload-0000"), 400, ["actor", "unknown actor"]),
+        (lambda d: d.update(actor=[1]), 400, ["actor", "expected an actor id"]),
+        (lambda d: d.update(format="other"), 400, ["sketchpose-pose"]),
+        (lambda d: d.update(joints=[]), 400, ["joints"]),
+    ],
+)
+def test_bad_exports_are_a_4xx_naming_the_field(
+    client: TestClient, posed_demo: dict, edit, status, words
+) -> None:
+    doc = copy.deepcopy(posed_demo)
+    edit(doc)
+    _error(
+        client.post("/api/export?format=bvh", content=json.dumps(doc), headers=_JSON_HEADERS), status, *words
+    )
+
+
+_JSON_HEADERS = {"content-type": "application/json"}
+
+
+def test_export_format_body_and_content_type_are_checked(client: TestClient, posed_demo: dict) -> None:
+    _error(client.post("/api/export?format=fbx", json=posed_demo), 400, "format", "fbx", "bvh, glb, json")
+    _error(client.post("/api/export", content=b"{", headers=_JSON_HEADERS), 400, "not JSON")
+    _error(
+        client.post("/api/export", content=json.dumps(posed_demo), headers={"content-type": "text/plain"}),
+        415,
+    )
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    path=st.sampled_from(
+        ["actor", "version", "joints", "joints.Hips", "joints.Hips.position", "joints.Spine"]
+    ),
+    value=_JSON,
+)
+def test_no_export_input_gives_a_500(client: TestClient, posed_demo: dict, path: str, value: Any) -> None:
+    r = client.post("/api/export?format=bvh", json=_bad(posed_demo, path, value))
+    assert r.status_code in (200, 400), r.text

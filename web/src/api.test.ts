@@ -55,6 +55,27 @@ describe("ApiClient", () => {
     await expect(html.health()).rejects.toMatchObject({ type: "BadResponse", status: 502 });
   });
 
+  it("exports a pose as a file: the document posted as JSON, the format in the query", async () => {
+    const seen: { url?: string; init?: RequestInit } = {};
+    const fetcher: typeof fetch = async (url, init) => {
+      seen.url = String(url);
+      seen.init = init;
+      return new Response("HIERARCHY\nROOT Hips", { status: 200, headers: { "Content-Type": "text/plain" } });
+    };
+    const pose = { format: "sketchpose-pose", version: 1, actor: "default", joints: {} };
+    const file = await new ApiClient("", fetcher).exportPose(pose, "bvh");
+    expect(await file.text()).toBe("HIERARCHY\nROOT Hips");
+    expect(seen.url).toBe("/api/export?format=bvh");
+    expect(seen.init?.method).toBe("POST");
+    expect(JSON.parse(String(seen.init?.body))).toEqual(pose);
+  });
+
+  it("turns a refused export into an ApiError naming the field", async () => {
+    const body = '{"error": {"type": "InvalidPose", "message": "joints.LeftArm: missing", "field": "joints.LeftArm"}}';
+    const err = await new ApiClient("", fakeFetch(400, body)).exportPose({}, "glb").catch((e) => e);
+    expect(err).toMatchObject({ status: 400, type: "InvalidPose", field: "joints.LeftArm" });
+  });
+
   it("uploads a rig as multipart form data under 'file'", async () => {
     const seen: { init?: RequestInit } = {};
     const client = new ApiClient("", fakeFetch(201, '{"id": "upload-1", "actor": {}}', seen));

@@ -60,7 +60,28 @@ export class ApiClient {
     });
   }
 
+  /** The pose the page shows (its "Export pose" document) as a file in the actor's own
+   * layout: BVH text, GLB bytes or the JSON pose. */
+  async exportPose(pose: object, format: ExportFormat): Promise<Blob> {
+    const response = await this.send("POST", `/api/export?format=${format}`, {
+      body: JSON.stringify(pose),
+      headers: { "Content-Type": "application/json" },
+    });
+    return response.blob();
+  }
+
   private async call<T>(method: string, path: string, init: RequestInit = {}): Promise<T> {
+    const response = await this.send(method, path, init);
+    const text = await response.text();
+    try {
+      return (text ? JSON.parse(text) : undefined) as T;
+    } catch {
+      throw new ApiError(response.status, "BadResponse", `the server sent something that is not JSON (HTTP ${response.status})`);
+    }
+  }
+
+  /** The response when it is a success; otherwise an ApiError from the server's error body. */
+  private async send(method: string, path: string, init: RequestInit): Promise<Response> {
     let response: Response;
     try {
       response = await this.fetcher(this.base + path, { ...init, method });
@@ -68,6 +89,7 @@ export class ApiClient {
       if (e instanceof DOMException && e.name === "AbortError") throw e;
       throw new ApiError(0, "NetworkError", `cannot reach the sketchpose server (${String(e)})`);
     }
+    if (response.ok) return response;
     const text = await response.text();
     let body: unknown;
     try {
@@ -75,15 +97,15 @@ export class ApiClient {
     } catch {
       throw new ApiError(response.status, "BadResponse", `the server sent something that is not JSON (HTTP ${response.status})`);
     }
-    if (!response.ok) {
-      const error = (body as { error?: { type?: string; message?: string; field?: string } } | undefined)?.error;
-      throw new ApiError(
-        response.status,
-        error?.type ?? "HTTPError",
-        error?.message ?? `HTTP ${response.status} from ${path}`,
-        error?.field,
-      );
-    }
-    return body as T;
+    const error = (body as { error?: { type?: string; message?: string; field?: string } } | undefined)?.error;
+    throw new ApiError(
+      response.status,
+      error?.type ?? "HTTPError",
+      error?.message ?? `HTTP ${response.status} from ${path}`,
+      error?.field,
+    );
   }
 }
+
+/** The file formats `POST /api/export` writes. */
+export type ExportFormat = "bvh" | "glb" | "json";

@@ -1,5 +1,5 @@
 // The page: wires the session (plain data), the solver (the server's API) and the two views.
-import { ApiClient, ApiError } from "./api";
+import { ApiClient, ApiError, type ExportFormat } from "./api";
 import { BONES, BONE_NAMES, isBone, roleOf, type BoneName } from "./bones";
 import { compose, limbChoices, poseJson, type Posed } from "./compose";
 import { CONFIG } from "./config";
@@ -263,8 +263,9 @@ overlay.canvas.addEventListener("pointercancel", endDrag);
 
 // ------------------------------------------------------------------ files
 
-function download(name: string, text: string): void {
-  const url = URL.createObjectURL(new Blob([text], { type: "application/json" }));
+function download(name: string, content: string | Blob): void {
+  const blob = typeof content === "string" ? new Blob([content], { type: "application/json" }) : content;
+  const url = URL.createObjectURL(blob);
   const a = document.createElement("a");
   a.href = url;
   a.download = name;
@@ -346,12 +347,29 @@ function saveSession(): void {
   download(`${base}.sketchpose.json`, toSessionFile(state.session));
 }
 
-function exportPose(): void {
+function shownPose(): object | undefined {
   if (!state.response || !state.posed) {
     showError(`export: nothing is posed yet (${state.missing ?? "waiting for the server"})`);
-    return;
+    return undefined;
   }
-  download("pose.json", JSON.stringify(poseJson(state.actorId, state.response, state.posed), null, 1));
+  return poseJson(state.actorId, state.response, state.posed);
+}
+
+function exportPose(): void {
+  const pose = shownPose();
+  if (pose) download("pose.json", JSON.stringify(pose, null, 1));
+}
+
+/** The pose shown, limb choices included, as a file the actor's tools read (the server
+ * writes it in the rig's own hierarchy and units). */
+async function exportFile(format: ExportFormat): Promise<void> {
+  const pose = shownPose();
+  if (!pose) return;
+  try {
+    download(`pose.${format}`, await api.exportPose(pose, format));
+  } catch (e) {
+    showError(describe(e));
+  }
 }
 
 function onFile(input: HTMLInputElement, use: (f: File) => Promise<void>): void {
@@ -489,6 +507,8 @@ $("open-rig").onclick = () => $("rig-file").click();
 $("open-session").onclick = () => $("session-file").click();
 $("save-session").onclick = saveSession;
 $("export-pose").onclick = exportPose;
+$("export-bvh").onclick = () => void exportFile("bvh");
+$("export-glb").onclick = () => void exportFile("glb");
 $("demo-marks").onclick = () => void demoMarks();
 $("undo").onclick = () => restore(history.undo(snapshot()));
 $("redo").onclick = () => restore(history.redo(snapshot()));

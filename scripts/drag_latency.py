@@ -15,6 +15,7 @@ import json
 import time
 
 import numpy as np
+from playwright.sync_api import Error as PlaywrightError
 from playwright.sync_api import sync_playwright
 
 
@@ -34,7 +35,12 @@ def main() -> None:
     with sync_playwright() as p:
         browser = p.chromium.launch(executable_path="/usr/bin/chromium", headless=True)
         page = browser.new_context(viewport={"width": 1400, "height": 900}).new_page()
-        page.goto(args.url)
+        try:
+            page.goto(args.url)
+        except PlaywrightError:
+            raise SystemExit(
+                f"drag_latency: no sketchpose server at {args.url}; start one with .venv/bin/sketchpose serve"
+            ) from None
         idle = "() => window.__sketchpose && window.__sketchpose.idle"
         _wait(page, idle)
         page.click("text=Demo marks")

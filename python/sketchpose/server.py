@@ -21,6 +21,7 @@ allows only this origin, and nothing is loaded from elsewhere.
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import logging
 import re
@@ -54,6 +55,7 @@ from .api import Actor, PoseResult, pose
 from .demo import DEMO_DIR
 from .request import PoseRequest, parse_request
 from .rigs.export import FORMATS, Posed, export_bvh, export_pose_json
+from .rigs.roles import assign_roles
 
 __all__ = [
     "DEFAULT_MAX_UPLOAD_BYTES",
@@ -180,7 +182,9 @@ class _Actors:
 
 def _actor_json(actor: Actor) -> dict[str, Any]:
     """``Actor.to_json()`` plus ``chains``: for each joint that can be a target, the joints
-    that pose it (root first) and the joints that may carry its via marks."""
+    that pose it (root first) and the joints that may carry its via marks; and
+    ``marks_as``: the actor's joint for each default-actor joint, by role, so that a page
+    marking the default actor's joints can pose any rig."""
     chains: dict[str, dict[str, list[str]]] = {}
     for name in actor.names:
         try:
@@ -188,7 +192,30 @@ def _actor_json(actor: Actor) -> dict[str, Any]:
         except ValueError:
             continue
         chains[name] = {"chain": chain, "via": chain[1:]}
-    return {**actor.to_json(), "chains": chains}
+    return {**actor.to_json(), "chains": chains, "marks_as": _marks_as(actor)}
+
+
+def _marks_as(actor: Actor) -> dict[str, str]:
+    if actor.rig is None:
+        return {name: name for name in actor.names}
+    # Roles several joints share (spine, neck) go to the one nearest the root: the neck
+    # mark is where the neck meets the chest. Actor joints are listed parents first.
+    posed = set(actor.names)
+    by_role: dict[str, str] = {}
+    for name, role in actor.rig.roles.items():
+        if name in posed and (
+            role not in by_role or actor.names.index(name) < actor.names.index(by_role[role])
+        ):
+            by_role[role] = name
+    return {name: by_role[role] for name, role in _default_roles().items() if role in by_role}
+
+
+@functools.cache
+def _default_roles() -> dict[str, str]:
+    """The default actor's joint names with their roles."""
+    default = Actor.default()
+    roles = assign_roles(default.names, default.parents)
+    return {default.names[i]: role for i, role in sorted(roles.items())}
 
 
 def _check_rig(name: str, head: bytes) -> str:

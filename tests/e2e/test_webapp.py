@@ -246,3 +246,22 @@ def test_broken_uploads_say_what_is_wrong(app: App, artifacts: Path, tmp_path: P
     assert "notes.txt" in app.page.inner_text("#error-text")
     app.page.click("#error-close")
     assert app.state()["session"]["picture"]["width"] == 216, "a bad file leaves the picture as it was"
+
+
+def test_an_uploaded_rig_is_posed_from_the_same_marks(app: App, artifacts: Path) -> None:
+    """The page's marks are the default actor's joints; an uploaded rig is posed from them
+    by role, and its limbs land on the marks."""
+    rig = Path(__file__).resolve().parents[2] / "testdata" / "rigs" / "cmu_jumping_jacks_excerpt_30fps.bvh"
+    before, errors = app.state()["solves"], len(app.errors)
+    app.page.set_input_files("#rig-file", str(rig))
+    app.wait(f"() => window.__sketchpose.state.solves > {before} && window.__sketchpose.idle")
+    s = app.state()
+    assert s["actorId"].startswith("upload-")
+    targets = {limb["target"] for limb in s["response"]["limbs"]}
+    assert {"LeftWrist", "RightWrist", "LeftAnkle", "RightAnkle"} <= targets
+    # Each foot's projection lands on its mark (the drawing's feet are within reach).
+    for bone, joint in (("LeftFoot", "LeftAnkle"), ("RightFoot", "RightAnkle")):
+        assert np.hypot(*(_pixel(s, joint) - _mark(s, bone))) < 3.0, joint
+    app.shot(artifacts / "06-uploaded-rig.png")
+    assert app.page.inner_text("#limbs").count("Next") == 4
+    assert app.errors[errors:] == []

@@ -286,6 +286,31 @@ def test_an_uploaded_rig_is_posed_by_its_own_joint_names(client: TestClient) -> 
         assert np.linalg.norm(h[:2] / h[2] - px(name)) < 1.0, name
 
 
+def test_marks_on_the_default_actors_joints_name_a_rigs_joints_by_role(
+    client: TestClient, actor: sp.Actor
+) -> None:
+    default = client.get("/api/actors/default").json()["marks_as"]
+    assert default == {n: n for n in actor.names}
+    rig = RIGS / "cmu_jumping_jacks_excerpt_30fps.bvh"
+    marks_as = client.post("/api/actors", files={"file": (rig.name, rig.read_bytes())}).json()["actor"][
+        "marks_as"
+    ]
+    # The CMU clip names its joints by what they are; where two share a role (lowerneck,
+    # Neck) the mark goes to the one nearer the root, where the neck meets the chest.
+    expected = {
+        "Hips": "Hips",
+        "LeftArm": "LeftShoulder",
+        "LeftForeArm": "LeftElbow",
+        "LeftHand": "LeftWrist",
+        "RightUpLeg": "RightHip",
+        "RightLeg": "RightKnee",
+        "RightFoot": "RightAnkle",
+        "Neck": "lowerneck",
+        "Head": "Head",
+    }
+    assert {k: marks_as[k] for k in expected} == expected
+
+
 def test_an_uploaded_rig_exports_in_its_own_layout(client: TestClient, tmp_path: Path) -> None:
     rig = RIGS / "cmu_jumping_jacks_excerpt_30fps.bvh"
     upload = client.post("/api/actors", files={"file": (rig.name, rig.read_bytes())}).json()

@@ -85,6 +85,13 @@ function describe(e: unknown): string {
 // ------------------------------------------------------------------ solving
 
 const viaOf = (target: string): readonly string[] => state.actor?.chains[target]?.via ?? [];
+/** The actor's joint for a mark on the default actor's joint (a rig's, by role). */
+const marksAs = (bone: string): string | undefined => (state.actor ? state.actor.marks_as[bone] : bone);
+/** The default actor's joint (the page's name) for an actor joint, or the joint itself. */
+function boneOf(joint: string): string {
+  const found = state.actor && Object.entries(state.actor.marks_as).find(([, j]) => j === joint);
+  return found ? found[0] : joint;
+}
 
 /** Re-poses for the current marks; calls made while one is running coalesce into one more. */
 async function solve(): Promise<void> {
@@ -92,7 +99,7 @@ async function solve(): Promise<void> {
     pending = true;
     return;
   }
-  const built = buildRequest(state.session, viaOf, state.actorId);
+  const built = buildRequest(state.session, viaOf, state.actorId, marksAs);
   if ("missing" in built) {
     state.response = null;
     state.posed = null;
@@ -184,7 +191,8 @@ function select(joint: string | null): void {
 function limbOf(joint: string | null): string | null {
   if (!joint || !state.response) return null;
   // chain: the rotating joints, then the target; all but the first may carry marks
-  const limb = state.response.limbs.find((l) => l.chain.slice(1).includes(joint));
+  const own = marksAs(joint);
+  const limb = state.response.limbs.find((l) => own !== undefined && l.chain.slice(1).includes(own));
   return limb?.target ?? null;
 }
 
@@ -429,8 +437,11 @@ function render(): void {
     ...BONE_NAMES.map((name) => {
       const li = document.createElement("li");
       li.dataset.joint = name;
-      li.className = [marked.has(name) ? "marked" : "", state.selected === name ? "selected" : ""].join(" ");
-      li.title = `${name} (${BONES[name].role})`;
+      const absent = marksAs(name) === undefined;
+      li.className = [marked.has(name) ? "marked" : "", state.selected === name ? "selected" : "", absent ? "absent" : ""].join(" ");
+      li.title = absent
+        ? `${name}: this rig has no such joint, so its mark is not used`
+        : `${name} (${BONES[name].role})${marksAs(name) === name ? "" : ` → the rig's ${marksAs(name)}`}`;
       li.innerHTML = `<span class="dot"></span><span class="name"></span><span class="key"></span>`;
       (li.querySelector(".dot") as HTMLElement).style.background = CONFIG.colors[BONES[name].role];
       li.querySelector(".name")!.textContent = BONES[name].label;
@@ -460,12 +471,12 @@ function render(): void {
       li.dataset.target = l.target;
       li.className = limbOf(state.selected) === l.target ? "selected" : "";
       li.innerHTML = `<span class="name"></span><span class="score"></span><button>Next</button>`;
-      li.querySelector(".name")!.textContent = labelOf(l.target);
+      li.querySelector(".name")!.textContent = labelOf(boneOf(l.target));
       li.querySelector(".score")!.textContent =
         `${rank}/${l.solutions.length} · ${sol.work_j.toFixed(1)} J · ${sol.error_px.toFixed(1)} px${sol.converged ? "" : " (short)"}`;
       const next = li.querySelector("button")!;
       next.disabled = l.solutions.length < 2;
-      next.title = `Next solution of the ${labelOf(l.target)} (more work)`;
+      next.title = `Next solution of the ${labelOf(boneOf(l.target))} (more work)`;
       next.onclick = () => nextSolution(l.target);
       return li;
     }),
@@ -588,7 +599,11 @@ window.__sketchpose = {
 
 async function start(): Promise<void> {
   try {
-    view3d = new View3D($("view3d"), (joint) => (isBone(joint) ? select(joint) : showError(`${joint} cannot carry a mark`)));
+    view3d = new View3D($("view3d"), (joint) => {
+      const bone = boneOf(joint);
+      if (isBone(bone)) select(bone);
+      else showError(`${joint} cannot carry a mark`);
+    });
   } catch (e) {
     $("view3d").textContent = `The 3D view needs WebGL: ${describe(e)}`;
   }

@@ -31,6 +31,29 @@ describe("buildRequest", () => {
     expect(out.request.image).toEqual({ width: 100, height: 200 });
   });
 
+  it("names each mark by the actor's joint, and leaves out those the actor has not", () => {
+    const rig: Record<string, string> = { Hips: "pelvis", Neck: "neck_base", LeftArm: "l_up", RightArm: "r_up", LeftUpLeg: "l_thigh" };
+    rig.LeftHand = "l_wrist";
+    rig.LeftForeArm = "l_elbow";
+    const rigVia = (t: string) => (t === "l_wrist" ? ["l_elbow"] : []);
+    const marks = [
+      ...torso,
+      { joint: "LeftForeArm", xy: [70, 80] },
+      { joint: "LeftHand", xy: [80, 100] },
+      { joint: "LeftFoot", xy: [60, 190] }, // no counterpart in this rig
+    ] as Session["marks"];
+    const out = buildRequest(session(marks), rigVia, "upload-1", (j) => rig[j]);
+    if (!("request" in out)) throw new Error("no request");
+    expect(out.request.actor).toBe("upload-1");
+    expect(out.request.orient.map((m) => m.joint)).toEqual(["pelvis", "neck_base", "l_up", "r_up", "l_thigh"]);
+    expect(out.request.targets).toEqual([{ joint: "l_wrist", xy: [80, 100], via: [{ joint: "l_elbow", xy: [70, 80] }] }]);
+  });
+
+  it("counts only the orient marks the actor has", () => {
+    const out = buildRequest(session(torso), via, "upload-1", (j) => (j === "Neck" ? undefined : j));
+    expect(out).toEqual({ missing: expect.stringContaining("4 of 5") });
+  });
+
   it("leaves out a via mark whose target is not marked yet", () => {
     const out = buildRequest(session([...torso, { joint: "LeftLeg", xy: [55, 160] }]), via);
     if (!("request" in out)) throw new Error("no request");

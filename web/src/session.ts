@@ -27,20 +27,27 @@ export interface Session {
 
 export const SESSION_FORMAT = "sketchpose-session";
 
-/** The request for the current marks, or a reason why none can be made yet. */
+/** The request for the current marks, or a reason why none can be made yet. Marks are
+ * made on the default actor's joints; `marksAs` names the actor's joint for each (a rig's
+ * by role; `undefined` when it has none, and that mark is left out). */
 export function buildRequest(
   s: Session,
   viaOf: (target: string) => readonly string[],
   actor = "default",
+  marksAs: (joint: string) => string | undefined = (j) => j,
 ): { request: PoseRequest } | { missing: string } {
-  const orient = s.marks.filter((m) => roleOf(m.joint) === "orient");
+  const marks = s.marks.flatMap((m) => {
+    const joint = marksAs(m.joint);
+    return joint === undefined ? [] : [{ role: roleOf(m.joint), mark: { joint, xy: m.xy } }];
+  });
+  const orient = marks.filter((m) => m.role === "orient").map((m) => m.mark);
   if (orient.length < CONFIG.minOrientMarks) {
     return { missing: `${orient.length} of ${CONFIG.minOrientMarks} orient marks (torso: hips, chest, neck, shoulders, hips)` };
   }
-  const byJoint = new Map(s.marks.map((m) => [m.joint, m]));
-  const targets = s.marks
-    .filter((m) => roleOf(m.joint) === "target")
-    .map((t) => ({
+  const byJoint = new Map(marks.map((m) => [m.mark.joint, m.mark]));
+  const targets = marks
+    .filter((m) => m.role === "target")
+    .map(({ mark: t }) => ({
       joint: t.joint,
       xy: t.xy,
       via: viaOf(t.joint).flatMap((v) => (byJoint.has(v) ? [byJoint.get(v)!] : [])),

@@ -82,6 +82,8 @@ export interface ActorJson {
   joints: ActorJointJson[];
   /** For each joint that can be a target: its chain (root first) and its via joints. */
   chains: Record<string, { chain: string[]; via: string[] }>;
+  /** The actor's joint for each default-actor joint (the page's marks), by role. */
+  marks_as: Record<string, string>;
 }
 
 export interface DemoJson {

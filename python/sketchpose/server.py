@@ -320,6 +320,16 @@ def _posed(actor: Actor, body: Any) -> Posed:
     return Posed(np.array(rotations), np.array(position))
 
 
+def _require_json(request: Request) -> None:
+    kind = request.headers.get("content-type", "").split(";")[0].strip().lower()
+    if kind != "application/json":
+        raise ApiError(
+            415,
+            "UnsupportedMediaType",
+            f"request: expected Content-Type application/json, got {kind or 'none'!r}",
+        )
+
+
 def _method_only_differs(route: BaseRoute, request: Request) -> bool:
     return isinstance(route, APIRoute) and route.matches(request.scope)[0] == Match.PARTIAL
 
@@ -411,13 +421,7 @@ def create_app(
             int, Query(ge=0, description="0: the chosen orientation; 1: its (depth-mirrored) alternative")
         ] = 0,
     ) -> Response:
-        kind = request.headers.get("content-type", "").split(";")[0].strip().lower()
-        if kind != "application/json":
-            raise ApiError(
-                415,
-                "UnsupportedMediaType",
-                f"request: expected Content-Type application/json, got {kind or 'none'!r}",
-            )
+        _require_json(request)
         req = parse_request(await request.body())
         actor = actors.get(req.actor)
         # The solve releases the GIL; run it off the event loop.
@@ -437,13 +441,7 @@ def create_app(
                 f"format: unknown format {asked!r}; expected {', '.join(FORMATS)}",
                 "format",
             )
-        kind = request.headers.get("content-type", "").split(";")[0].strip().lower()
-        if kind != "application/json":
-            raise ApiError(
-                415,
-                "UnsupportedMediaType",
-                f"request: expected Content-Type application/json, got {kind or 'none'!r}",
-            )
+        _require_json(request)
         try:
             body = json.loads(await request.body())
         except (ValueError, UnicodeDecodeError) as e:

@@ -15,12 +15,16 @@ WEB_SRC := $(wildcard web/src/*.ts web/src/*.css) web/index.html web/package.jso
 help: ## List the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F ':.*## ' '{printf "  make %-12s %s\n", $$1, $$2}'
 
-$(PY):
+# The environment counts as made once its stamp exists, so a creation that was
+# interrupted (a python without pip) is made again from scratch.
+$(VENV)/.made:
 	@scripts/bootstrap.sh
+	rm -rf $(VENV)
 	python3 -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
+	touch $@
 
-install: $(PY) $(WEBAPP) ## Create .venv, build the package into it with its dev tools (and the web app)
+install: $(VENV)/.made $(WEBAPP) ## Create .venv, build the package into it with its dev tools (and the web app)
 	$(PY) -m pip install --quiet 'maturin>=1.7,<2'
 	$(VENV)/bin/maturin develop --release --quiet --extras dev
 

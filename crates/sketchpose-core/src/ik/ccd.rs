@@ -10,7 +10,7 @@
 
 use super::chain::{Chain, Goal};
 use super::circle::nearest_angles;
-use super::linkage::{effector_ray, iterate, Linkage};
+use super::linkage::{effector_ray, iterate, Aim, Linkage};
 use super::posechain::LimbOutcome;
 use super::SolverOptions;
 use crate::camera::{Camera, Ray};
@@ -29,29 +29,26 @@ pub fn pose_limb_ccd(
     options: &SolverOptions,
 ) -> LimbOutcome {
     let ray = effector_ray(chain, goals, camera);
-    let linkage = Linkage::new(skeleton, start, chain);
-    iterate(
-        linkage,
+    ccd_to(
         skeleton,
+        start,
         chain,
         goals,
         camera,
-        &ray,
         options,
-        |e| ray.distance_squared(e),
-        |l| sweep(l, |l, k, e| toward_ray(l, k, e, &ray)),
+        Aim::Ray(ray),
     )
 }
 
-/// CCD of `chain` toward the point `target`; success is judged against the effector's ray.
-pub(crate) fn ccd_to_point(
+/// CCD of `chain` toward `aim`; success is judged against the effector's ray.
+pub(crate) fn ccd_to(
     skeleton: &Skeleton,
     start: &Pose,
     chain: &Chain,
     goals: &[Goal],
     camera: &Camera,
     options: &SolverOptions,
-    target: Point3<f64>,
+    aim: Aim,
 ) -> LimbOutcome {
     let ray = effector_ray(chain, goals, camera);
     let linkage = Linkage::new(skeleton, start, chain);
@@ -63,8 +60,13 @@ pub(crate) fn ccd_to_point(
         camera,
         &ray,
         options,
-        |e| (e - target).norm_squared(),
-        |l| sweep(l, |l, k, e| toward_point(l, k, e, &target)),
+        |e| aim.residual(e).norm_squared(),
+        |l| {
+            sweep(l, |l, k, e| match &aim {
+                Aim::Ray(ray) => toward_ray(l, k, e, ray),
+                Aim::Point(target) => toward_point(l, k, e, target),
+            })
+        },
     )
 }
 

@@ -3,10 +3,10 @@
 //! (CCD, or damped least squares for the Jacobian variant). Success is judged against the
 //! ray, like every other method. One iteration is one iteration of the point IK.
 
-use super::ccd::ccd_to_point;
+use super::ccd::ccd_to;
 use super::chain::{Chain, Goal};
-use super::jacobian::{solve_to, Aim};
-use super::linkage::{effector_ray, Linkage};
+use super::jacobian::solve_to;
+use super::linkage::{effector_ray, Aim, Linkage};
 use super::posechain::LimbOutcome;
 use super::SolverOptions;
 use crate::camera::Camera;
@@ -35,7 +35,15 @@ pub fn pose_limb_closest_point(
     options: &SolverOptions,
 ) -> LimbOutcome {
     let target = closest_point(skeleton, start, chain, goals, camera);
-    ccd_to_point(skeleton, start, chain, goals, camera, options, target)
+    ccd_to(
+        skeleton,
+        start,
+        chain,
+        goals,
+        camera,
+        options,
+        Aim::Point(target),
+    )
 }
 
 /// Closest point, then damped least squares to it.

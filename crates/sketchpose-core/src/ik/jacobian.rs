@@ -10,10 +10,10 @@
 //! configuration and projected onto the limits.
 
 use super::chain::{Chain, Goal};
-use super::linkage::{effector_ray, iterate, Linkage};
+use super::linkage::{effector_ray, iterate, Aim, Linkage};
 use super::posechain::LimbOutcome;
 use super::SolverOptions;
-use crate::camera::{Camera, Ray};
+use crate::camera::Camera;
 use crate::limits::JointLimit;
 use crate::skeleton::{Pose, Skeleton};
 use nalgebra::{Matrix3, Point3, UnitQuaternion, Vector3};
@@ -22,33 +22,6 @@ use nalgebra::{Matrix3, Point3, UnitQuaternion, Vector3};
 const DAMPING: f64 = 0.1;
 /// The largest residual one step aims to remove, as a fraction of the chain's length.
 const MAX_STEP: f64 = 0.2;
-
-/// What the residual measures the effector against.
-#[derive(Debug, Clone, Copy)]
-pub(crate) enum Aim {
-    Ray(Ray),
-    Point(Point3<f64>),
-}
-
-impl Aim {
-    pub(crate) fn residual(&self, e: &Point3<f64>) -> Vector3<f64> {
-        match self {
-            Aim::Ray(ray) => e - ray.closest_point(e),
-            Aim::Point(t) => e - t,
-        }
-    }
-
-    /// The residual's derivative along a displacement `v` of the effector.
-    fn along(&self, v: Vector3<f64>) -> Vector3<f64> {
-        match self {
-            Aim::Ray(ray) => {
-                let d = ray.direction.into_inner();
-                v - d * d.dot(&v)
-            }
-            Aim::Point(_) => v,
-        }
-    }
-}
 
 /// Damped-least-squares IK of `chain` onto the effector's ray.
 pub fn pose_limb_jacobian(

@@ -192,3 +192,30 @@ pub(crate) fn effector_ray(chain: &Chain, goals: &[Goal], camera: &Camera) -> Ra
         .expect("the effector is a goal");
     camera.ray(&goal.pixel)
 }
+
+/// What a baseline brings the effector to (its residual, and the objective it lowers).
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Aim {
+    Ray(Ray),
+    Point(Point3<f64>),
+}
+
+impl Aim {
+    pub(crate) fn residual(&self, e: &Point3<f64>) -> Vector3<f64> {
+        match self {
+            Aim::Ray(ray) => e - ray.closest_point(e),
+            Aim::Point(t) => e - t,
+        }
+    }
+
+    /// The residual's derivative along a displacement `v` of the effector.
+    pub(crate) fn along(&self, v: Vector3<f64>) -> Vector3<f64> {
+        match self {
+            Aim::Ray(ray) => {
+                let d = ray.direction.into_inner();
+                v - d * d.dot(&v)
+            }
+            Aim::Point(_) => v,
+        }
+    }
+}

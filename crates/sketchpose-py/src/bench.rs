@@ -1,22 +1,14 @@
 //! `solve_chain`: one chain posed by one method, timed inside Rust, for the benchmarks
 //! (`sketchpose bench`): Python's call overhead stays out of the measured time.
 
-use crate::errors::InputError;
+use crate::errors::{input_error, method_named};
 use crate::skeleton::{quaternion, rotations_array, vector3, PySkeleton};
-use nalgebra::{Isometry3, Translation3, Vector2};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2};
 use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sketchpose_core as core;
 use std::time::Instant;
-
-fn input_error(field: &str, message: String) -> PyErr {
-    let err = InputError::new_err(format!("{field}: {message}"));
-    Python::with_gil(|py| {
-        let _ = err.value(py).setattr("field", field);
-    });
-    err
-}
 
 /// Poses the chain `chain` (rotating joints, root first, each the parent of the next, then
 /// `effector`) from the full-body start pose onto the ray of `pixel` with `method`.
@@ -51,16 +43,7 @@ pub(crate) fn solve_chain<'py>(
     trace: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = &skeleton.inner;
-    let method = core::Method::from_name(method).ok_or_else(|| {
-        let names: Vec<&str> = core::Method::ALL.iter().map(|m| m.name()).collect();
-        input_error(
-            "method",
-            format!(
-                "unknown method '{method}'; expected one of {}",
-                names.join(", ")
-            ),
-        )
-    })?;
+    let method = method_named(method)?;
     let parent_ok = |j: usize, p: usize| j < s.len() && s.joint(j).parent == Some(p);
     let linked = !chain.is_empty()
         && chain[0] < s.len()
@@ -72,18 +55,7 @@ pub(crate) fn solve_chain<'py>(
             "must be joints each the parent of the next, the last the effector's parent".into(),
         ));
     }
-    let locals = local_rotations.as_array();
-    if locals.shape() != [s.len(), 4] {
-        return Err(input_error(
-            "local_rotations",
-            format!("must have shape ({}, 4), got {:?}", s.len(), locals.shape()),
-        ));
-    }
-    let local_rotations = locals
-        .outer_iter()
-        .enumerate()
-        .map(|(i, r)| quaternion(&r.to_vec(), &format!("local_rotations[{i}]")))
-        .collect::<PyResult<Vec<_>>>()?;
+    let local_rotations = every_joint_rotation(s, &local_rotations)?;
     let start = core::Pose {
         world_from_model: Isometry3::from_parts(
             Translation3::from(vector3(
@@ -180,6 +152,23 @@ pub(crate) fn project_limits<'py>(
     local_rotations: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<Bound<'py, numpy::PyArray2<f64>>> {
     let s = &skeleton.inner;
+    let projected: Vec<_> = every_joint_rotation(s, &local_rotations)?
+        .into_iter()
+        .enumerate()
+        .map(|(i, q)| {
+            let joint = s.joint(i);
+            let delta = joint.rest_rotation.inverse() * q;
+            joint.rest_rotation * joint.limit.project(&delta, s.bone(i))
+        })
+        .collect();
+    Ok(rotations_array(py, projected.into_iter()))
+}
+
+/// `local_rotations` `(n, 4)` `[x, y, z, w]` rows, one per joint of `s`, as rotations.
+fn every_joint_rotation(
+    s: &core::Skeleton,
+    local_rotations: &PyReadonlyArray2<'_, f64>,
+) -> PyResult<Vec<UnitQuaternion<f64>>> {
     let locals = local_rotations.as_array();
     if locals.shape() != [s.len(), 4] {
         return Err(input_error(
@@ -187,15 +176,9 @@ pub(crate) fn project_limits<'py>(
             format!("must have shape ({}, 4), got {:?}", s.len(), locals.shape()),
         ));
     }
-    let projected = locals
+    locals
         .outer_iter()
         .enumerate()
-        .map(|(i, r)| {
-            let q = quaternion(&r.to_vec(), &format!("local_rotations[{i}]"))?;
-            let joint = s.joint(i);
-            let delta = joint.rest_rotation.inverse() * q;
-            Ok(joint.rest_rotation * joint.limit.project(&delta, s.bone(i)))
-        })
-        .collect::<PyResult<Vec<_>>>()?;
-    Ok(rotations_array(py, projected.into_iter()))
+        .map(|(i, r)| quaternion(&r.to_vec(), &format!("local_rotations[{i}]")))
+        .collect()
 }

@@ -68,6 +68,32 @@ create_exception!(
     "An actor definition that is not a valid skeleton."
 );
 
+/// An `InputError` for `field` (set as its `.field`), the message prefixed by the field.
+pub(crate) fn input_error(field: &str, message: String) -> PyErr {
+    let err = InputError::new_err(format!("{field}: {message}"));
+    Python::with_gil(|py| {
+        let _ = err.value(py).setattr("field", field);
+    });
+    err
+}
+
+/// The posing method called `name`, or an `InputError` for `method` listing them.
+pub(crate) fn method_named(name: &str) -> PyResult<sketchpose_core::Method> {
+    sketchpose_core::Method::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = sketchpose_core::Method::ALL
+            .iter()
+            .map(|m| m.name())
+            .collect();
+        input_error(
+            "method",
+            format!(
+                "unknown method '{name}'; expected one of {}",
+                names.join(", ")
+            ),
+        )
+    })
+}
+
 /// Wraps a core error so it can become a `PyErr` (the orphan rule forbids a direct impl).
 pub(crate) struct PyCoreError(pub(crate) Error);
 

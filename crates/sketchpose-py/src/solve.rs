@@ -1,7 +1,7 @@
 //! `solve`: one request through the core, answered as plain dicts and NumPy arrays
 //! (the package turns them into the v1 JSON with joint names).
 
-use crate::errors::{InputError, PyCoreError};
+use crate::errors::{input_error, method_named, PyCoreError};
 use crate::skeleton::{positions_array, rotations_array, xyzw, PySkeleton};
 use nalgebra::Vector2;
 use numpy::ndarray::Array2;
@@ -13,14 +13,6 @@ use sketchpose_core as core;
 
 type MarkTuple = (usize, f64, f64);
 type TargetTuple = (usize, f64, f64, Vec<MarkTuple>);
-
-fn input_error(field: &str, message: String) -> PyErr {
-    let err = InputError::new_err(format!("{field}: {message}"));
-    Python::with_gil(|py| {
-        let _ = err.value(py).setattr("field", field);
-    });
-    err
-}
 
 fn mark((joint, x, y): MarkTuple) -> core::Mark {
     core::Mark {
@@ -122,16 +114,7 @@ pub(crate) fn solve<'py>(
             ))
         }
     };
-    let method = core::Method::from_name(method).ok_or_else(|| {
-        let names: Vec<&str> = core::Method::ALL.iter().map(|m| m.name()).collect();
-        input_error(
-            "method",
-            format!(
-                "unknown method '{method}'; expected one of {}",
-                names.join(", ")
-            ),
-        )
-    })?;
+    let method = method_named(method)?;
     if !(tolerance.is_finite() && tolerance > 0.0) {
         return Err(input_error(
             "tolerance",

@@ -5,7 +5,9 @@
 mod support;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
-use sketchpose_core::{Camera, Chain, Goal, Method, Pose, Projection, Skeleton, SolverOptions};
+use sketchpose_core::{
+    Camera, Chain, Goal, LimbOutcome, Method, Pose, Projection, Skeleton, SolverOptions,
+};
 use support::{default_actor, random_limb, Rng};
 
 const BASELINES: [Method; 5] = [
@@ -39,6 +41,24 @@ struct Case {
     start: Pose,
     camera: Camera,
     goal: Goal,
+}
+
+impl Case {
+    /// The case posed by `method`: its outcome and the full pose it gives.
+    fn solve(&self, s: &Skeleton, method: Method, options: &SolverOptions) -> (LimbOutcome, Pose) {
+        let out = method.pose_limb(
+            s,
+            &self.start,
+            &self.chain,
+            &[self.goal],
+            &self.camera,
+            options,
+        );
+        let pose = self
+            .start
+            .with_rotations(&self.chain.joints, &out.local_rotations);
+        (out, pose)
+    }
 }
 
 /// A random start within the limits and a target pixel that a random feasible pose of the
@@ -108,17 +128,7 @@ fn baselines_lower_the_error_on_reachable_targets_and_never_raise_it() {
                 continue;
             }
             tried += 1;
-            let out = method.pose_limb(
-                &s,
-                &case.start,
-                &case.chain,
-                &[case.goal],
-                &case.camera,
-                &options,
-            );
-            let pose = case
-                .start
-                .with_rotations(&case.chain.joints, &out.local_rotations);
+            let (out, pose) = case.solve(&s, method, &options);
             let after = effector_error(&s, case, &pose);
             // The reported error is the effector's distance from its ray, recomputed here
             // by the skeleton's own forward kinematics.
@@ -159,17 +169,7 @@ fn baselines_respect_the_limits_and_keep_bone_lengths() {
     let rest = s.positions(&s.rest_pose(Isometry3::identity()));
     for case in cases(&s, 10) {
         for method in BASELINES {
-            let out = method.pose_limb(
-                &s,
-                &case.start,
-                &case.chain,
-                &[case.goal],
-                &case.camera,
-                &options,
-            );
-            let pose = case
-                .start
-                .with_rotations(&case.chain.joints, &out.local_rotations);
+            let (_, pose) = case.solve(&s, method, &options);
             for &j in &case.chain.joints {
                 let joint = s.joint(j);
                 let delta = joint.rest_rotation.inverse() * pose.local_rotations[j];
@@ -210,17 +210,7 @@ fn point_methods_approach_the_rays_point_nearest_the_start() {
             let ray = case.camera.ray(&case.goal.pixel);
             let from = s.positions(&case.start)[case.chain.effector];
             let aim = ray.closest_point(&from);
-            let out = method.pose_limb(
-                &s,
-                &case.start,
-                &case.chain,
-                &[case.goal],
-                &case.camera,
-                &options,
-            );
-            let pose = case
-                .start
-                .with_rotations(&case.chain.joints, &out.local_rotations);
+            let (_, pose) = case.solve(&s, method, &options);
             let to = s.positions(&pose)[case.chain.effector];
             let (before, after) = ((from - aim).norm(), (to - aim).norm());
             assert!(after <= before + 1e-12, "{method:?}: {before} -> {after}");

@@ -206,26 +206,40 @@ impl Skeleton {
     /// `world_from_joint` for every joint of `pose`.
     pub fn forward(&self, pose: &Pose) -> Vec<Isometry3<f64>> {
         debug_assert_eq!(pose.local_rotations.len(), self.len());
-        let mut out: Vec<Isometry3<f64>> = Vec::with_capacity(self.len());
-        for (j, local) in self.joints.iter().zip(&pose.local_rotations) {
-            let parent_from_joint = Isometry3::from_parts(Translation3::from(j.offset), *local);
-            let world_from_parent = match j.parent {
-                Some(p) => out[p],
-                None => pose.world_from_model,
-            };
-            out.push(world_from_parent * parent_from_joint);
-        }
+        let mut out = vec![Isometry3::identity(); self.len()];
+        self.forward_joints(pose, &mut out, 0..self.len());
         out
+    }
+
+    /// Composes `world_from_joint[j]` of `pose` for each of `joints` (parents before
+    /// children), reading every other joint's frame from `world_from_joint` as it is.
+    pub(crate) fn forward_joints(
+        &self,
+        pose: &Pose,
+        world_from_joint: &mut [Isometry3<f64>],
+        joints: impl IntoIterator<Item = usize>,
+    ) {
+        for index in joints {
+            let world_from_parent = self.joints[index]
+                .parent
+                .map_or(pose.world_from_model, |p| world_from_joint[p]);
+            world_from_joint[index] = world_from_parent * self.parent_from_joint(pose, index);
+        }
     }
 
     /// `world_from_joint` of joint `index` of `pose`, composed along its ancestors only.
     pub fn world_from_joint(&self, pose: &Pose, index: usize) -> Isometry3<f64> {
-        let j = &self.joints[index];
-        let world_from_parent = j
+        let world_from_parent = self.joints[index]
             .parent
             .map_or(pose.world_from_model, |p| self.world_from_joint(pose, p));
-        world_from_parent
-            * Isometry3::from_parts(Translation3::from(j.offset), pose.local_rotations[index])
+        world_from_parent * self.parent_from_joint(pose, index)
+    }
+
+    fn parent_from_joint(&self, pose: &Pose, index: usize) -> Isometry3<f64> {
+        Isometry3::from_parts(
+            Translation3::from(self.joints[index].offset),
+            pose.local_rotations[index],
+        )
     }
 
     /// Joint positions in the world for `pose`.

@@ -7,7 +7,7 @@ use crate::ik::{Chain, Goal, LimbOutcome, SolverOptions};
 use crate::limits::JointLimit;
 use crate::metrics::{physical_work, Work};
 use crate::skeleton::{Pose, Skeleton};
-use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, UnitQuaternion};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashSet};
 use std::time::Instant;
@@ -210,21 +210,10 @@ pub(crate) fn limb_work(
     chain: &Chain,
     local_rotations: &[UnitQuaternion<f64>],
 ) -> Work {
-    // Only the carried joints move: their frames are composed again, in hierarchy order.
+    // Only the carried joints move: their frames alone are composed again.
+    let end = start.with_rotations(&chain.joints, local_rotations);
     let mut end_frames = start_frames.to_vec();
-    for &j in carried {
-        let joint = skeleton.joint(j);
-        let local = chain
-            .joints
-            .iter()
-            .position(|&c| c == j)
-            .map_or(start.local_rotations[j], |i| local_rotations[i]);
-        let world_from_parent = joint
-            .parent
-            .map_or(start.world_from_model, |p| end_frames[p]);
-        end_frames[j] =
-            world_from_parent * Isometry3::from_parts(Translation3::from(joint.offset), local);
-    }
+    skeleton.forward_joints(&end, &mut end_frames, carried.iter().copied());
     physical_work(skeleton, start_frames, &end_frames, carried)
 }
 

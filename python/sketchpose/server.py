@@ -200,13 +200,11 @@ def _marks_as(actor: Actor) -> dict[str, str]:
         return {name: name for name in actor.names}
     # Roles several joints share (spine, neck) go to the one nearest the root: the neck
     # mark is where the neck meets the chest. Actor joints are listed parents first.
-    posed = set(actor.names)
     by_role: dict[str, str] = {}
-    for name, role in actor.rig.roles.items():
-        if name in posed and (
-            role not in by_role or actor.names.index(name) < actor.names.index(by_role[role])
-        ):
-            by_role[role] = name
+    for name in actor.names:
+        role = actor.rig.roles.get(name)
+        if role is not None:
+            by_role.setdefault(role, name)
     return {name: by_role[role] for name, role in _default_roles().items() if role in by_role}
 
 

@@ -7,7 +7,10 @@
 True
 """
 
-from ._native import (
+from ._native import __version__
+from .api import Actor, Limb, LimbSolution, Orientation, PoseResult, Solution, orient, pose
+from .demo import demo_request
+from .errors import (
     BadTargetError,
     DegenerateMarksError,
     DuplicateJointError,
@@ -16,13 +19,12 @@ from ._native import (
     InvalidSkeletonError,
     MarkOutsideImageError,
     NotRigidError,
+    RequestError,
+    RigError,
     TooFewMarksError,
     UnknownJointError,
-    __version__,
 )
-from .api import Actor, Limb, LimbSolution, Orientation, PoseResult, Solution, orient, pose
-from .demo import demo_request
-from .request import METHODS, PoseRequest, RequestError, parse_request
+from .request import METHODS, PoseRequest, parse_request
 
 __all__ = [
     "METHODS",
@@ -41,6 +43,7 @@ __all__ = [
     "PoseRequest",
     "PoseResult",
     "RequestError",
+    "RigError",
     "Solution",
     "TooFewMarksError",
     "UnknownJointError",

@@ -1,4 +1,6 @@
-"""The compiled core (`crates/sketchpose-py`). Use the `sketchpose` package instead."""
+"""The compiled core (`crates/sketchpose-py`). Use the `sketchpose` package instead.
+
+Its errors are the classes of `sketchpose.errors`, raised as `Class(field, problem)`."""
 
 from collections.abc import Mapping, Sequence
 from typing import Any, final
@@ -7,17 +9,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    "BadTargetError",
-    "DegenerateMarksError",
-    "DuplicateJointError",
-    "InputError",
-    "InvalidNumberError",
-    "InvalidSkeletonError",
-    "MarkOutsideImageError",
-    "NotRigidError",
     "Skeleton",
-    "TooFewMarksError",
-    "UnknownJointError",
     "__version__",
     "project_limits",
     "solve",
@@ -25,21 +17,6 @@ __all__ = [
 ]
 
 __version__: str
-
-class InputError(ValueError):
-    """A request or actor that cannot be posed; ``field`` names the field."""
-
-    field: str
-
-class TooFewMarksError(InputError): ...
-class InvalidNumberError(InputError): ...
-class MarkOutsideImageError(InputError): ...
-class UnknownJointError(InputError): ...
-class DuplicateJointError(InputError): ...
-class NotRigidError(InputError): ...
-class DegenerateMarksError(InputError): ...
-class BadTargetError(InputError): ...
-class InvalidSkeletonError(InputError): ...
 
 @final
 class Skeleton:

@@ -16,24 +16,13 @@ import numpy.typing as npt
 
 from . import _native
 from .actors.default import DEFAULT_MASS_KG, DEFAULT_STATURE_M, default_joints
+from .errors import InputError, UnknownJointError, did_you_mean
 from .request import RESPONSE_VERSION, PoseRequest, parse_request
 
 if TYPE_CHECKING:
     from .rigs import RigBinding
 
 FloatArray = npt.NDArray[np.float64]
-
-
-def _unknown_joint(field: str, name: str, names: Sequence[str]) -> _native.UnknownJointError:
-    err = _native.UnknownJointError(f"{field}: unknown joint '{name}'; the actor has {', '.join(names)}")
-    err.field = field
-    return err
-
-
-def _input_error(field: str, message: str) -> _native.InputError:
-    err = _native.InputError(message)
-    err.field = field
-    return err
 
 
 class Actor:
@@ -73,11 +62,9 @@ class Actor:
             return cls.default()
         if is_rig_path(source):
             return load_actor(source, unit=unit, roles=roles)
-        err = _native.InputError(
-            f"actor: unknown actor '{source}'; expected 'default' or a .bvh, .glb or .gltf file"
+        raise InputError(
+            "actor", f"unknown actor '{source}'; expected 'default' or a .bvh, .glb or .gltf file"
         )
-        err.field = "actor"
-        raise err
 
     def __len__(self) -> int:
         return len(self.names)
@@ -90,11 +77,11 @@ class Actor:
         return self.skeleton.mass_kg
 
     def index(self, name: str, field: str = "joint") -> int:
-        """The index of joint ``name``; ``UnknownJointError`` (a ``ValueError``) naming ``field``."""
+        """The index of joint ``name``; ``UnknownJointError`` naming ``field``, with the closest name."""
         try:
             return self._index[name]
         except KeyError:
-            raise _unknown_joint(field, name, self.names) from None
+            raise UnknownJointError(field, did_you_mean(name, self.names)) from None
 
     def forward(
         self,
@@ -314,7 +301,7 @@ def pose(
     """Orient ``actor`` to the request's torso marks and pose every target's limb.
 
     ``request`` is a parsed ``PoseRequest`` or anything ``parse_request`` reads (a dict,
-    JSON text). Raises a ``ValueError`` subclass naming the field for bad input; a limb
+    JSON text). Raises an ``InputError`` subclass naming the field for bad input; a limb
     that cannot reach its mark is a solution with ``converged == False``, not an error.
     ``view`` 0 poses in the orientation sketchpose chooses; ``k > 0`` in its ``k``-th
     alternative (1: the depth-mirrored one), whose place in ``alternatives`` the chosen
@@ -322,7 +309,7 @@ def pose(
     """
     req = request if isinstance(request, PoseRequest) else parse_request(request)
     if not (isinstance(view, int) and view >= 0):
-        raise _input_error("view", f"view: must be an integer >= 0, got {view!r}")
+        raise InputError("view", f"must be an integer >= 0, got {view!r}")
     camera = req.camera
     raw = _native.solve(
         actor.skeleton,
@@ -346,7 +333,7 @@ def pose(
     )
     if view > len(raw["alternatives"]):
         views = 1 + len(raw["alternatives"])
-        raise _input_error("view", f"view: no view {view}; these marks give {views} (0 to {views - 1})")
+        raise InputError("view", f"no view {view}; these marks give {views} (0 to {views - 1})")
     return _result(actor, raw)
 
 

@@ -10,6 +10,7 @@ import json
 import shutil
 import sys
 import tempfile
+import traceback
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -19,6 +20,7 @@ import numpy as np
 from . import __version__
 from .api import Actor, PoseResult, pose
 from .atomic import write_json_atomic
+from .errors import InputError
 from .demo import DEMO_DIR, demo_request
 from .request import PoseRequest, parse_request
 from .rigs import UNITS, frame_placement
@@ -35,6 +37,18 @@ class _Parser(argparse.ArgumentParser):
 def _fail(message: str) -> NoReturn:
     print(f"sketchpose: error: {message}", file=sys.stderr)
     raise SystemExit(2)
+
+
+def _internal_error(e: Exception) -> NoReturn:
+    """Exit 1 with one line naming the defect; the traceback goes to a log file."""
+    with tempfile.NamedTemporaryFile("w", prefix="sketchpose-error-", suffix=".log", delete=False) as log:
+        traceback.print_exception(e, file=log)
+    print(
+        f"sketchpose: internal error: {type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''}"
+        f" (a bug in sketchpose, not in your input; traceback in {log.name})",
+        file=sys.stderr,
+    )
+    sys.exit(1)
 
 
 def _bones_px(result: PoseResult, actor: Actor, rank: int = 0) -> list[tuple[list[float], list[float]]]:
@@ -470,12 +484,14 @@ def main(argv: Sequence[str] | None = None) -> None:
     np.set_printoptions(suppress=True)
     try:
         args.run(args)
-    except ValueError as e:  # every input error of the package is a ValueError subclass
-        _fail(str(e).splitlines()[0] if str(e) else type(e).__name__)
+    except InputError as e:
+        _fail(str(e))
     except OSError as e:
         _fail(f"{e.filename or ''}: {e.strerror or e}".strip(": "))
     except KeyboardInterrupt:
         _fail("interrupted")
+    except Exception as e:  # a defect of sketchpose, never the user's input
+        _internal_error(e)
 
 
 if __name__ == "__main__":

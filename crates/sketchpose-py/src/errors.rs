@@ -1,80 +1,71 @@
 //! One exhaustive mapping of core errors onto Python exceptions (polars' pattern).
-//! Every input error is a `ValueError` subclass under `InputError` and carries the
-//! request field it is about as `.field`.
+//!
+//! The exception family lives in Python (`sketchpose.errors`), so that the package's own
+//! checks, the rig readers and the core raise the same classes, each built as
+//! `Class(field, problem)`. This module only picks the class for a core error.
 
-use pyo3::create_exception;
-use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
+use pyo3::sync::GILOnceCell;
+use pyo3::types::PyType;
 use sketchpose_core::Error;
 
-create_exception!(
-    sketchpose._native,
-    InputError,
-    PyValueError,
-    "A request or actor that cannot be posed; `.field` names the field."
-);
-create_exception!(
-    sketchpose._native,
-    TooFewMarksError,
-    InputError,
-    "Fewer marks than the step needs."
-);
-create_exception!(
-    sketchpose._native,
-    InvalidNumberError,
-    InputError,
-    "A number that is not finite or not positive."
-);
-create_exception!(
-    sketchpose._native,
-    MarkOutsideImageError,
-    InputError,
-    "A mark outside the image."
-);
-create_exception!(
-    sketchpose._native,
-    UnknownJointError,
-    InputError,
-    "A joint the actor does not have."
-);
-create_exception!(
-    sketchpose._native,
-    DuplicateJointError,
-    InputError,
-    "A joint marked twice."
-);
-create_exception!(
-    sketchpose._native,
-    NotRigidError,
-    InputError,
-    "An orientation mark on a joint that does not move with the torso."
-);
-create_exception!(
-    sketchpose._native,
-    DegenerateMarksError,
-    InputError,
-    "Marks that coincide or lie on one line."
-);
-create_exception!(
-    sketchpose._native,
-    BadTargetError,
-    InputError,
-    "A target or via mark that cannot be posed."
-);
-create_exception!(
-    sketchpose._native,
-    InvalidSkeletonError,
-    InputError,
-    "An actor definition that is not a valid skeleton."
-);
+/// The class `name` of `sketchpose.errors`, looked up once per name.
+fn class<'py>(
+    py: Python<'py>,
+    cell: &'static GILOnceCell<Py<PyType>>,
+    name: &str,
+) -> PyResult<Bound<'py, PyType>> {
+    cell.get_or_try_init(py, || {
+        Ok(py
+            .import("sketchpose.errors")?
+            .getattr(name)?
+            .downcast_into::<PyType>()?
+            .unbind())
+    })
+    .map(|c| c.bind(py).clone())
+}
 
-/// An `InputError` for `field` (set as its `.field`), the message prefixed by the field.
-pub(crate) fn input_error(field: &str, message: String) -> PyErr {
-    let err = InputError::new_err(format!("{field}: {message}"));
-    Python::with_gil(|py| {
-        let _ = err.value(py).setattr("field", field);
-    });
-    err
+macro_rules! error_class {
+    ($fn_name:ident, $name:literal) => {
+        fn $fn_name(py: Python<'_>) -> PyResult<Bound<'_, PyType>> {
+            static CELL: GILOnceCell<Py<PyType>> = GILOnceCell::new();
+            class(py, &CELL, $name)
+        }
+    };
+}
+
+error_class!(input_error_class, "InputError");
+error_class!(too_few_marks, "TooFewMarksError");
+error_class!(invalid_number, "InvalidNumberError");
+error_class!(mark_outside_image, "MarkOutsideImageError");
+error_class!(unknown_joint, "UnknownJointError");
+error_class!(duplicate_joint, "DuplicateJointError");
+error_class!(not_rigid, "NotRigidError");
+error_class!(degenerate_marks, "DegenerateMarksError");
+error_class!(bad_target, "BadTargetError");
+error_class!(invalid_skeleton_class, "InvalidSkeletonError");
+
+type ErrorClass = for<'py> fn(Python<'py>) -> PyResult<Bound<'py, PyType>>;
+
+/// `class(field, problem)` as a `PyErr`; a failure to build it (the package half
+/// installed) is itself the error.
+fn raise(make: ErrorClass, field: &str, problem: &str) -> PyErr {
+    Python::with_gil(
+        |py| match make(py).and_then(|c| c.call1((field, problem))) {
+            Ok(err) => PyErr::from_value(err),
+            Err(e) => e,
+        },
+    )
+}
+
+/// An `InputError` for `field` with `problem` (one line, without the field).
+pub(crate) fn input_error(field: &str, problem: String) -> PyErr {
+    raise(input_error_class, field, &problem)
+}
+
+/// An `InvalidSkeletonError` for an actor definition the bindings cannot read.
+pub(crate) fn invalid_skeleton(problem: String) -> PyErr {
+    raise(invalid_skeleton_class, "skeleton", &problem)
 }
 
 /// The posing method called `name`, or an `InputError` for `method` listing them.
@@ -105,49 +96,24 @@ impl From<Error> for PyCoreError {
 
 impl From<PyCoreError> for PyErr {
     fn from(PyCoreError(e): PyCoreError) -> PyErr {
-        let message = e.to_string();
-        let err = match &e {
-            Error::TooFewCorrespondences { .. } => TooFewMarksError::new_err(message),
-            Error::NonFinite { .. } | Error::NotPositive { .. } => {
-                InvalidNumberError::new_err(message)
-            }
-            Error::MarkOutsideImage { .. } => MarkOutsideImageError::new_err(message),
-            Error::UnknownJoint { .. } => UnknownJointError::new_err(message),
-            Error::DuplicateJoint { .. } => DuplicateJointError::new_err(message),
-            Error::NotRigid { .. } => NotRigidError::new_err(message),
-            Error::DegenerateMarks { .. } => DegenerateMarksError::new_err(message),
-            Error::BadTarget { .. } => BadTargetError::new_err(message),
-            Error::InvalidSkeleton { .. } => InvalidSkeletonError::new_err(message),
+        let make: ErrorClass = match &e {
+            Error::TooFewCorrespondences { .. } => too_few_marks,
+            Error::NonFinite { .. } | Error::NotPositive { .. } => invalid_number,
+            Error::MarkOutsideImage { .. } => mark_outside_image,
+            Error::UnknownJoint { .. } => unknown_joint,
+            Error::DuplicateJoint { .. } => duplicate_joint,
+            Error::NotRigid { .. } => not_rigid,
+            Error::DegenerateMarks { .. } => degenerate_marks,
+            Error::BadTarget { .. } => bad_target,
+            Error::InvalidSkeleton { .. } => invalid_skeleton_class,
         };
-        Python::with_gil(|py| {
-            // Setting an attribute on a fresh exception instance cannot fail in practice;
-            // if it did, the message still names the field.
-            let _ = err.value(py).setattr("field", e.field());
-        });
-        err
+        let field = e.field();
+        // The core's message starts with its field; the Python class adds it again.
+        let message = e.to_string();
+        let problem = message
+            .strip_prefix(field)
+            .and_then(|m| m.strip_prefix(": "))
+            .unwrap_or(&message);
+        raise(make, field, problem)
     }
-}
-
-pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    let py = m.py();
-    m.add("InputError", py.get_type::<InputError>())?;
-    m.add("TooFewMarksError", py.get_type::<TooFewMarksError>())?;
-    m.add("InvalidNumberError", py.get_type::<InvalidNumberError>())?;
-    m.add(
-        "MarkOutsideImageError",
-        py.get_type::<MarkOutsideImageError>(),
-    )?;
-    m.add("UnknownJointError", py.get_type::<UnknownJointError>())?;
-    m.add("DuplicateJointError", py.get_type::<DuplicateJointError>())?;
-    m.add("NotRigidError", py.get_type::<NotRigidError>())?;
-    m.add(
-        "DegenerateMarksError",
-        py.get_type::<DegenerateMarksError>(),
-    )?;
-    m.add("BadTargetError", py.get_type::<BadTargetError>())?;
-    m.add(
-        "InvalidSkeletonError",
-        py.get_type::<InvalidSkeletonError>(),
-    )?;
-    Ok(())
 }

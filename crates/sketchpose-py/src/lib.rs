@@ -15,6 +15,5 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve::solve, m)?)?;
     m.add_function(wrap_pyfunction!(bench::solve_chain, m)?)?;
     m.add_function(wrap_pyfunction!(bench::project_limits, m)?)?;
-    errors::register(m)?;
     Ok(())
 }

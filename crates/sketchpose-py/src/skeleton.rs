@@ -1,6 +1,6 @@
 //! `Skeleton`: the core skeleton behind a thin, NumPy-friendly class.
 
-use crate::errors::{InvalidSkeletonError, PyCoreError};
+use crate::errors::{invalid_skeleton, PyCoreError};
 use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
 use numpy::ndarray::Array2;
 use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
@@ -13,27 +13,21 @@ pub(crate) struct PySkeleton {
     pub(crate) inner: core::Skeleton,
 }
 
-fn bad(message: String) -> PyErr {
-    let err = InvalidSkeletonError::new_err(format!("skeleton: {message}"));
-    Python::with_gil(|py| {
-        let _ = err.value(py).setattr("field", "skeleton");
-    });
-    err
-}
-
 pub(crate) fn vector3(v: Vec<f64>, what: &str) -> PyResult<Vector3<f64>> {
     <[f64; 3]>::try_from(v)
         .map(Vector3::from)
-        .map_err(|_| bad(format!("{what} must have 3 numbers")))
+        .map_err(|_| invalid_skeleton(format!("{what} must have 3 numbers")))
 }
 
 /// A unit quaternion from `[x, y, z, w]`; must be finite and non-zero (it is normalised).
 pub(crate) fn quaternion(v: &[f64], what: &str) -> PyResult<UnitQuaternion<f64>> {
-    let [x, y, z, w] =
-        <[f64; 4]>::try_from(v).map_err(|_| bad(format!("{what} must be [x, y, z, w]")))?;
+    let [x, y, z, w] = <[f64; 4]>::try_from(v)
+        .map_err(|_| invalid_skeleton(format!("{what} must be [x, y, z, w]")))?;
     let q = Quaternion::new(w, x, y, z);
     if !q.coords.iter().all(|c| c.is_finite()) || q.norm() < 1e-9 {
-        return Err(bad(format!("{what} must be a finite, non-zero quaternion")));
+        return Err(invalid_skeleton(format!(
+            "{what} must be a finite, non-zero quaternion"
+        )));
     }
     Ok(UnitQuaternion::from_quaternion(q))
 }
@@ -43,17 +37,18 @@ pub(crate) fn xyzw(q: &UnitQuaternion<f64>) -> [f64; 4] {
 }
 
 fn unit(v: Vec<f64>, what: &str) -> PyResult<Unit<Vector3<f64>>> {
-    Unit::try_new(vector3(v, what)?, 1e-12).ok_or_else(|| bad(format!("{what} must be non-zero")))
+    Unit::try_new(vector3(v, what)?, 1e-12)
+        .ok_or_else(|| invalid_skeleton(format!("{what} must be non-zero")))
 }
 
 fn pair(v: Vec<f64>, what: &str) -> PyResult<[f64; 2]> {
-    <[f64; 2]>::try_from(v).map_err(|_| bad(format!("{what} must have 2 numbers")))
+    <[f64; 2]>::try_from(v).map_err(|_| invalid_skeleton(format!("{what} must have 2 numbers")))
 }
 
 fn limit(d: &Bound<'_, PyDict>, name: &str) -> PyResult<core::JointLimit> {
     let get = |key: &str| -> PyResult<Bound<'_, PyAny>> {
         d.get_item(key)?
-            .ok_or_else(|| bad(format!("{name}: limit needs '{key}'")))
+            .ok_or_else(|| invalid_skeleton(format!("{name}: limit needs '{key}'")))
     };
     let kind: String = get("type")?.extract()?;
     Ok(match kind.as_str() {
@@ -70,7 +65,7 @@ fn limit(d: &Bound<'_, PyDict>, name: &str) -> PyResult<core::JointLimit> {
             twist: pair(get("twist")?.extract()?, &format!("{name}: twist"))?,
         }),
         other => {
-            return Err(bad(format!(
+            return Err(invalid_skeleton(format!(
                 "{name}: unknown limit type '{other}'; expected free, fixed, ball or hinge"
             )))
         }
@@ -80,7 +75,7 @@ fn limit(d: &Bound<'_, PyDict>, name: &str) -> PyResult<core::JointLimit> {
 fn joint(d: &Bound<'_, PyDict>) -> PyResult<core::Joint> {
     let get = |key: &str| -> PyResult<Bound<'_, PyAny>> {
         d.get_item(key)?
-            .ok_or_else(|| bad(format!("a joint needs '{key}'")))
+            .ok_or_else(|| invalid_skeleton(format!("a joint needs '{key}'")))
     };
     let name: String = get("name")?.extract()?;
     let limit = match d.get_item("limit")? {
@@ -172,7 +167,9 @@ impl PySkeleton {
     /// The rotating joints of the limb that moves `effector`, root first.
     fn chain(&self, effector: usize) -> PyResult<Vec<usize>> {
         if effector >= self.inner.len() {
-            return Err(bad(format!("joint index {effector} does not exist")));
+            return Err(invalid_skeleton(format!(
+                "joint index {effector} does not exist"
+            )));
         }
         Ok(core::Chain::for_effector(&self.inner, effector, "joint")
             .map_err(PyCoreError)?
@@ -199,7 +196,7 @@ impl PySkeleton {
     ) -> PyResult<(Array<'py>, Array<'py>)> {
         let locals = local_rotations.as_array();
         if locals.shape() != [self.inner.len(), 4] {
-            return Err(bad(format!(
+            return Err(invalid_skeleton(format!(
                 "local_rotations must have shape ({}, 4), got {:?}",
                 self.inner.len(),
                 locals.shape()

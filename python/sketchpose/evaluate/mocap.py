@@ -37,7 +37,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..api import Actor, pose
-from ..rigs import RigError, frame_placement
+from ..errors import InputError
+from ..rigs import frame_placement
 from .metrics import pa_mpjpe
 
 __all__ = ["CAMERAS", "MARK_SETS", "MocapConfig", "Sample", "run_mocap"]
@@ -242,7 +243,7 @@ def run_mocap(
         name = Path(path).stem
         try:
             actor = Actor.load(path)
-        except (RigError, ValueError) as e:
+        except InputError as e:
             run.skipped.append(ClipSkip(name, str(e)))
             progress(f"[{c + 1}/{len(paths)}] {name}: skipped: {e}")
             continue
@@ -288,7 +289,7 @@ def run_mocap(
                         scores = _solve_one(
                             actor, world, pixels, unit_noise, noise, marks, roles, config, evaluated
                         )
-                    except ValueError as e:  # degenerate marks in this view: a result, not a crash
+                    except InputError as e:  # degenerate marks in this view: a result, not a crash
                         run.samples.append(Sample(**base, error=str(e).splitlines()[0]))
                         continue
                     run.samples.append(Sample(**base, **scores))

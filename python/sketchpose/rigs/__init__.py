@@ -12,8 +12,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..errors import InputError, RigError
 from .actor_from_rig import UNITS, RigBinding, detect_unit, frame_placement, rig_actor_joints
-from .errors import RigError
 from .load import RIG_EXTENSIONS, is_rig_path, read_rig
 from .rig import Rig
 from .roles import ROLES, assign_roles, read_mapping
@@ -52,7 +52,7 @@ def load_actor(
     joints, binding = rig_actor_joints(rig, unit=unit, mapping=mapping)
     try:
         actor = Actor(joints, name=Path(path).stem)
-    except ValueError as e:
-        raise RigError(f"actor: {path}: {e}") from None
+    except InputError as e:
+        raise RigError(f"{path}: {e.problem}") from None
     actor.rig = binding
     return actor

@@ -34,7 +34,7 @@ from scipy.spatial.transform import Rotation
 
 from .. import _native
 from ..actors.default import DEFAULT_MASS_KG, DEFAULT_STATURE_M, default_joints
-from .errors import RigError
+from ..errors import InputError, RigError
 from .rig import FloatArray, Rig
 from .roles import SHARED_ROLES, assign_roles
 
@@ -87,9 +87,7 @@ class RigBinding:
 def detect_unit(stature_in_file_units: float) -> str:
     """The unit whose metres bring the stature nearest a typical adult's."""
     if not math.isfinite(stature_in_file_units) or stature_in_file_units <= 0:
-        raise RigError(
-            f"actor: the rig's rest pose has no height ({stature_in_file_units:g}); cannot tell its unit"
-        )
+        raise RigError(f"the rig's rest pose has no height ({stature_in_file_units:g}); cannot tell its unit")
     return min(UNITS, key=lambda u: abs(math.log(stature_in_file_units * UNITS[u] / _TYPICAL_STATURE_M)))
 
 
@@ -176,7 +174,7 @@ def rig_actor_joints(
 ) -> tuple[list[dict], RigBinding]:
     """The actor's joint dicts (as ``Actor(joints)`` takes them) and its binding to ``rig``."""
     if unit is not None and unit not in UNITS:
-        raise RigError(f"unit: unknown unit '{unit}'; expected one of {', '.join(UNITS)}", "unit")
+        raise RigError(f"unknown unit '{unit}'; expected one of {', '.join(UNITS)}", "unit")
     roles = assign_roles(rig.names, rig.parents, mapping)
     rest_file = rig.rest_positions()
     C = _axes(rig, roles, rest_file)
@@ -227,8 +225,8 @@ def rig_actor_joints(
         )
     try:
         draft = _native.Skeleton(joints)
-    except ValueError as e:
-        raise RigError(f"actor: {rig.name}: {e}") from None
+    except InputError as e:
+        raise RigError(f"{rig.name}: {e.problem}") from None
     _, world_q = draft.forward(np.array([jd["rest_rotation"] for jd in joints]))
     bones = draft.bones()
 

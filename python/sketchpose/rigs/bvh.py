@@ -26,7 +26,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.spatial.transform import Rotation
 
-from .errors import RigError
+from ..errors import RigError
 
 __all__ = ["Bvh", "BvhJoint", "format_bvh", "parse_bvh", "read_bvh"]
 

@@ -20,8 +20,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..atomic import write_atomic
+from ..errors import RigError, did_you_mean
 from .bvh import Bvh, BvhJoint, format_bvh
-from .errors import RigError
 from .rig import FloatArray
 
 if TYPE_CHECKING:
@@ -167,4 +167,4 @@ def write_pose(actor: Actor, pose: Posed, path: str | Path, fmt: str) -> None:
 
         write_atomic(path, export_glb(actor, pose))
     else:
-        raise RigError(f"format: unknown format '{fmt}'; expected {', '.join(FORMATS)}", "format")
+        raise RigError(did_you_mean(fmt, FORMATS, "format"), "format")

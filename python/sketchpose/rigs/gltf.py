@@ -29,7 +29,7 @@ import numpy as np
 import pygltflib
 from scipy.spatial.transform import Rotation
 
-from .errors import RigError
+from ..errors import RigError
 from .rig import FloatArray, Rig
 
 if TYPE_CHECKING:

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import RigError
 from .bvh import Bvh, read_bvh
-from .errors import RigError
 from .rig import Rig
 from .roles import assign_roles
 
@@ -71,6 +71,4 @@ def read_rig(path: str | os.PathLike[str]) -> Rig:
         from .gltf import read_gltf_rig
 
         return read_gltf_rig(p)
-    raise RigError(
-        f"actor: {p}: unsupported file type '{ext or p.name}'; expected {', '.join(RIG_EXTENSIONS)}"
-    )
+    raise RigError(f"{p}: unsupported file type '{ext or p.name}'; expected {', '.join(RIG_EXTENSIONS)}")

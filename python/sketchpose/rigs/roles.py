@@ -36,7 +36,7 @@ import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from .errors import RigError
+from ..errors import RigError, did_you_mean
 
 __all__ = ["LIMB_ROLES", "ROLES", "SHARED_ROLES", "assign_roles", "read_mapping", "side_and_part"]
 
@@ -104,11 +104,9 @@ def assign_roles(
     roles: dict[int, str] = {}
     for name, role in mapping.items():
         if name not in index:
-            raise RigError(f"roles: the mapping names joint '{name}', which the rig does not have", "roles")
+            raise RigError(f"{did_you_mean(name, names)} (the mapping names a joint the rig lacks)", "roles")
         if role not in ROLES:
-            raise RigError(
-                f"roles: unknown role '{role}' for '{name}'; roles are {', '.join(ROLES)}", "roles"
-            )
+            raise RigError(f"{did_you_mean(role, ROLES, 'role')} for '{name}'", "roles")
         roles[index[name]] = role
     taken = set(roles.values())
 

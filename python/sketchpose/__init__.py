@@ -8,7 +8,8 @@ True
 """
 
 from ._native import __version__
-from .api import Actor, Limb, LimbSolution, Orientation, PoseResult, Solution, orient, pose
+from .actor import Actor
+from .api import orient, pose
 from .demo import demo_request
 from .errors import (
     BadTargetError,
@@ -25,6 +26,7 @@ from .errors import (
     UnknownJointError,
 )
 from .request import METHODS, PoseRequest, parse_request
+from .result import Limb, LimbSolution, Orientation, PoseResult, Solution
 
 __all__ = [
     "METHODS",

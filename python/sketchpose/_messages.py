@@ -36,7 +36,7 @@ def join_field(base: str, sub: str) -> str:
     return base + sub if sub.startswith("[") else f"{base}.{sub}"
 
 
-def _loc_to_field(loc: Sequence[int | str]) -> str:
+def loc_to_field(loc: Sequence[int | str]) -> str:
     field = ""
     for part in loc:
         field = join_field(field, f"[{part}]" if isinstance(part, int) else str(part))
@@ -100,7 +100,7 @@ def _problem(root: type[BaseModel], err: Mapping[str, Any]) -> tuple[str, str]:
     ctx = err.get("ctx") or {}
     typ = err.get("type", "")
     value = err.get("input")
-    field = _loc_to_field(loc)
+    field = loc_to_field(loc)
     if typ == "sketchpose":
         return join_field(field, ctx.get("subfield", "")), str(ctx.get("reason", err.get("msg", "")))
 
@@ -108,7 +108,7 @@ def _problem(root: type[BaseModel], err: Mapping[str, Any]) -> tuple[str, str]:
     in_pair = pair in _XY_FIELDS
     if typ == "missing":
         if in_pair and loc and isinstance(loc[-1], int):  # [x] instead of [x, y]
-            pair_field = _loc_to_field(loc[:-1])
+            pair_field = loc_to_field(loc[:-1])
             return pair_field, f"must be [x, y] (2 numbers), got {show(value)}"
         return field, "is required"
     if typ == "extra_forbidden":

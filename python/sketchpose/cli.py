@@ -18,11 +18,13 @@ from typing import Any, NoReturn
 import numpy as np
 
 from . import __version__
-from .api import Actor, PoseResult, pose
+from .actor import Actor
+from .api import pose
 from .atomic import write_json_atomic
-from .errors import InputError
 from .demo import DEMO_DIR, demo_request
+from .errors import InputError
 from .request import PoseRequest, parse_request
+from .result import PoseResult
 from .rigs import UNITS, frame_placement
 from .rigs.export import FORMATS, Posed, write_pose
 
@@ -178,8 +180,8 @@ def _cmd_actor(args: argparse.Namespace) -> None:
         return
     positions = actor.rest_positions()
     print(f"{actor!r}")
-    if actor.rig is not None:
-        b = actor.rig
+    if actor.binding is not None:
+        b = actor.binding
         print(
             f"rig: {b.rig.kind}, {len(b.rig)} joints ({len(actor)} in the actor), unit {b.unit} "
             f"(stature {b.stature_m:.2f} m), rest pose: {b.rig.extra.get('rest', 'the nodes as stored')}, "
@@ -293,12 +295,12 @@ def _cmd_convert(args: argparse.Namespace) -> None:
     )
     posed = Posed.rest(actor)
     if args.frame is not None:
-        if actor.rig is None or actor.rig.rig.kind != "bvh":
+        if actor.binding is None or actor.binding.rig.kind != "bvh":
             _fail("--frame: only a BVH clip has frames")
-        bvh = actor.rig.rig.source
+        bvh = actor.binding.rig.source
         if not 0 <= args.frame < len(bvh.motion):
             _fail(f"--frame: {args.frame} is outside the clip's {len(bvh.motion)} frames")
-        local, shift = frame_placement(actor.rig, *bvh.frame(args.frame))
+        local, shift = frame_placement(actor.binding, *bvh.frame(args.frame))
         positions, _ = actor.forward(local, None, shift)
         posed = Posed(local, positions[0])
     if not out.parent.is_dir():

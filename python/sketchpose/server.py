@@ -51,9 +51,11 @@ from starlette.routing import BaseRoute, Match
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from . import __version__
-from .api import Actor, PoseResult, pose
+from .actor import Actor
+from .api import pose
 from .demo import DEMO_DIR
 from .request import PoseRequest, parse_request
+from .result import PoseResult
 from .rigs.export import FORMATS, Posed, export_bvh, export_pose_json
 from .rigs.roles import assign_roles
 
@@ -196,13 +198,13 @@ def _actor_json(actor: Actor) -> dict[str, Any]:
 
 
 def _marks_as(actor: Actor) -> dict[str, str]:
-    if actor.rig is None:
+    if actor.binding is None:
         return {name: name for name in actor.names}
     # Roles several joints share (spine, neck) go to the one nearest the root: the neck
     # mark is where the neck meets the chest. Actor joints are listed parents first.
     by_role: dict[str, str] = {}
     for name in actor.names:
-        role = actor.rig.roles.get(name)
+        role = actor.binding.roles.get(name)
         if role is not None:
             by_role.setdefault(role, name)
     return {name: by_role[role] for name, role in _default_roles().items() if role in by_role}

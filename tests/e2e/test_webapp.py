@@ -204,7 +204,7 @@ def test_export_the_shown_pose_as_a_file(app: App, fmt: str, tmp_path: Path) -> 
     path = tmp_path / f"pose.{fmt}"
     info.value.save_as(path)
     actor = sp.Actor.load(path)
-    binding = actor.rig
+    binding = actor.binding
     assert binding is not None
     if fmt == "bvh":
         local, shift = frame_placement(binding, *binding.rig.source.frame(0))

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support.responses import check_response
 
 import sketchpose as sp
-from sketchpose.request import validate_response
 
 G = 9.80665
 TORSO = ["Hips", "Neck", "LeftArm", "RightArm", "LeftUpLeg", "RightUpLeg", "Spine1"]
@@ -37,7 +37,7 @@ def demo_result(actor):
 
 def test_demo_response_follows_the_contract(demo_result):
     req = sp.demo_request()
-    validate_response(demo_result.to_json(), req)
+    check_response(demo_result.to_json(), req)
     assert [s.rank for s in demo_result.solutions] == list(range(1, len(demo_result.solutions) + 1))
     assert len(demo_result.limbs) == len(req.targets)
 
@@ -81,7 +81,7 @@ def test_world_rotations_compose_from_local_ones(actor, demo_result):
         )
 
     s = demo_result.solutions[0]
-    joints = s.to_json()["joints"]
+    joints = s.to_response().model_dump()["joints"]
     for i, name in enumerate(actor.names):
         p = actor.parents[i]
         if p is None:

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 from PIL import Image
+from support.responses import check_response
 
 import sketchpose as sp
-from sketchpose.request import validate_response
 
 
 def run(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
@@ -26,7 +26,7 @@ def test_demo_writes_the_result_the_overlay_and_the_views(tmp_path):
     assert r.returncode == 0, r.stderr
     assert "rank" in r.stdout and "work (J)" in r.stdout
     result = json.loads((out / "result.json").read_text())
-    validate_response(result, sp.demo_request())
+    check_response(result, sp.demo_request())
     for name, min_size in [("overlay.png", (216, 475)), ("views.png", (600, 200))]:
         with Image.open(out / name) as im:
             assert im.format == "PNG"

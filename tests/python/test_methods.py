@@ -5,16 +5,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from support.responses import check_response
 
 import sketchpose as sp
-from sketchpose.request import validate_response
 
 
 @pytest.mark.parametrize("method", sp.METHODS)
 def test_each_method_answers_the_demo_request_within_the_contract(actor, method):
     req = sp.demo_request().model_copy(update={"method": method})
     result = sp.pose(actor, req)
-    validate_response(result.to_json(), req)
+    check_response(result.to_json(), req)
     if method != "posechain":
         # A baseline returns one configuration per limb.
         assert all(len(limb.solutions) == 1 for limb in result.limbs)

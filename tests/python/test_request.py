@@ -1,5 +1,4 @@
-"""The version-1 request contract: parsing, error messages, round trips; and the
-response shape checker."""
+"""The version-1 request contract: parsing, error messages and their classes, round trips."""
 
 from __future__ import annotations
 
@@ -13,17 +12,15 @@ from typing import Any
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from support.responses import check_response
 
 from sketchpose.request import (
-    RESPONSE_VERSION,
     Camera,
     Image,
     Mark,
     RequestError,
     Target,
-    check_joints,
     parse_request,
-    validate_response,
 )
 
 ORIENT = [
@@ -94,7 +91,6 @@ def test_char4_parses_with_the_given_values() -> None:
     )
     assert r.solutions == 4
     assert r.method == "posechain"
-    assert r.principal_px == (108.0, 237.5)
 
 
 def test_defaults() -> None:
@@ -136,7 +132,7 @@ def test_round_trip_perspective_with_principal_point() -> None:
     )
     r = parse_request(d)
     assert r.camera.focal_px == 800.0
-    assert r.principal_px == (100.0, 200.0)
+    assert r.camera.principal_px == (100.0, 200.0)
     assert parse_request(r.to_json()) == r
     assert r.to_json()["camera"] == {
         "model": "perspective",
@@ -301,16 +297,17 @@ def test_a_parsed_request_passes_through() -> None:
     assert parse_request(r) is r
 
 
-def test_check_joints_suggests_a_close_name() -> None:
-    r = parse_request(mutated(lambda d: d["orient"][0].update(joint="Hip")))
-    names = [j for j, _ in ORIENT] + [j for j, _, _ in TARGETS] + [v for *_, (v, _) in TARGETS]
-    with pytest.raises(RequestError) as info:
-        check_joints(r, names)
+def test_an_unknown_joint_suggests_a_close_name(actor) -> None:
+    import sketchpose as sp
+
+    with pytest.raises(sp.UnknownJointError) as info:
+        sp.pose(actor, mutated(lambda d: d["orient"][0].update(joint="Hip")))
     assert info.value.field == "orient[0].joint"
-    assert "did you mean 'Hips'?" in str(info.value)
-    check_joints(parse_request(char4()), names)
-    with pytest.raises(RequestError, match=r"^targets\[3\]\.via\[0\]\.joint: "):
-        check_joints(parse_request(char4()), [n for n in names if n != "LeftLeg"])
+    assert str(info.value) == "orient[0].joint: unknown joint 'Hip'; did you mean 'Hips'?"
+    with pytest.raises(
+        sp.UnknownJointError, match=r"^targets\[3\]\.via\[0\]\.joint: unknown joint 'LeftLegg'"
+    ):
+        sp.pose(actor, mutated(lambda d: d["targets"][3]["via"][0].update(joint="LeftLegg")))
 
 
 # --------------------------------------------------------------------------- hypothesis
@@ -395,152 +392,6 @@ def test_arbitrary_values_raise_only_request_error(value) -> None:
             assert "\n" not in str(err)
 
 
-# --------------------------------------------------------------------------- responses
-
-
-def quat(x: float = 0.0, y: float = 0.0, z: float = 0.0, w: float = 1.0) -> list[float]:
-    return [x, y, z, w]
-
-
-def orientation(nested: bool = False) -> dict[str, Any]:
-    o: dict[str, Any] = {
-        "camera": {
-            "model": "weak-perspective",
-            "P": [[250.0, 0, 0, 108.0], [0, -250.0, 0, 237.5], [0, 0, 0, 1.0]],
-            "principal_px": [108.0, 237.5],
-            "scale_px_per_m": 250.0,
-        },
-        "root": {
-            "rotation": quat(0, math.sin(0.2), 0, math.cos(0.2)),
-            "translation": [0, -1, 0],
-        },
-        "residual_px": 2.5,
-        "residuals_px": [1.0, 2.0, 3.0, 2.0, 3.0, 3.0, 2.5],
-    }
-    if not nested:
-        o["alternatives"] = [orientation(nested=True)]
-    return o
-
-
-def response() -> dict[str, Any]:
-    joints = {
-        name: {
-            "local_rotation": quat(),
-            "world_rotation": quat(),
-            "position": [0.0, 1.0, 0.0],
-        }
-        for name in [j for j, _ in ORIENT] + [n for t in TARGETS for n in (t[0], t[2][0])]
-    }
-    limb_solution = {
-        "work_j": 1.5,
-        "net_potential_j": 0.5,
-        "error_px": 0.4,
-        "converged": True,
-        "iterations": 3,
-        "time_us": 12,
-    }
-    return {
-        "version": RESPONSE_VERSION,
-        "orientation": orientation(),
-        "solutions": [
-            {"rank": r, "work_j": 1.5 * r, "net_potential_j": -0.5, "converged": True, "error_px": 0.4,
-             "iterations": 3, "time_us": 12.5, "limbs": {"RightHand": r}, "joints": joints}
-            for r in (1, 2)
-        ],
-        "limbs": [
-            {"target": "RightHand", "chain": ["RightArm", "RightForeArm", "RightHand"],
-             "solutions": [dict(limb_solution, rank=1), dict(limb_solution, rank=2, work_j=3.0)]}
-        ],
-    }  # fmt: skip
-
-
-def test_a_good_response_validates() -> None:
-    validate_response(response())
-    d = response()
-    d["limbs"] = []
-    for s in d["solutions"]:
-        s["limbs"] = {}
-    validate_response(d)
-
-
-def test_a_perspective_response_validates() -> None:
-    d = response()
-    d["orientation"]["camera"] = {
-        "model": "perspective",
-        "P": [[800.0, 0, -108.0, 0], [0, -800.0, -237.5, 0], [0, 0, -1.0, 0]],
-        "focal_px": 800.0,
-        "principal_px": [108.0, 237.5],
-    }
-    validate_response(d)
-
-
-BAD_RESPONSES = [
-    (lambda d: d.update(version=2), "version"),
-    (lambda d: d.pop("limbs"), "response.limbs"),
-    (lambda d: d.update(extra=1), "response.extra"),
-    (lambda d: d["orientation"]["camera"]["P"].pop(), "orientation.camera.P"),
-    (lambda d: d["orientation"]["camera"]["P"][1].pop(), "orientation.camera.P[1]"),
-    (lambda d: d["orientation"]["camera"]["P"][2].__setitem__(2, 0.5), "orientation.camera.P[2]"),
-    (lambda d: d["orientation"]["camera"].update(model="fisheye"), "orientation.camera.model"),
-    (lambda d: d["orientation"]["camera"].update(model="perspective"), "orientation.camera.focal_px"),
-    (lambda d: d["orientation"]["camera"].update(focal_px=3.0), "orientation.camera.focal_px"),
-    (lambda d: d["orientation"]["root"].update(rotation=[0, 0, 0, 2]), "orientation.root.rotation"),
-    (lambda d: d["orientation"]["root"].update(translation=[0, 0]), "orientation.root.translation"),
-    (lambda d: d["orientation"].update(residual_px=math.nan), "orientation.residual_px"),
-    (lambda d: d["orientation"]["residuals_px"].__setitem__(1, -1), "orientation.residuals_px[1]"),
-    (lambda d: d["orientation"]["alternatives"][0].update(alternatives=[]),
-     "orientation.alternatives[0].alternatives"),
-    (lambda d: d["orientation"]["alternatives"][0]["root"].pop("rotation"),
-     "orientation.alternatives[0].root.rotation"),
-    (lambda d: d.update(solutions=[]), "solutions"),
-    (lambda d: d["solutions"][1].update(rank=3), "solutions[1].rank"),
-    (lambda d: d["solutions"][1].update(work_j=0.1), "solutions[1].work_j"),
-    (lambda d: d["solutions"][0].update(converged=1), "solutions[0].converged"),
-    (lambda d: d["solutions"][0].update(iterations=1.5), "solutions[0].iterations"),
-    (lambda d: d["solutions"][0].update(time_us="fast"), "solutions[0].time_us"),
-    (lambda d: d["solutions"][0]["limbs"].update(LeftHand=1), "solutions[0].limbs.LeftHand"),
-    (lambda d: d["solutions"][0].update(limbs={"RightHand": 3}), "solutions[0].limbs.RightHand"),
-    (lambda d: d["solutions"][0].update(joints={}), "solutions[0].joints"),
-    (lambda d: d["solutions"][0]["joints"].update(Hips={"position": [0, 0, 0]}),
-     "solutions[0].joints.Hips.local_rotation"),
-    (lambda d: d["solutions"][0]["joints"].update(
-        Hips=dict(d["solutions"][0]["joints"]["Hips"], world_rotation=[0, 0, 1])),
-     "solutions[0].joints.Hips.world_rotation"),
-    (lambda d: d["limbs"][0].update(chain=["RightArm"]), "limbs[0].chain"),
-    (lambda d: d["limbs"][0]["solutions"][1].update(rank=1), "limbs[0].solutions[1].rank"),
-    (lambda d: d["limbs"][0]["solutions"][0].pop("time_us"), "limbs[0].solutions[0].time_us"),
-    (lambda d: d["limbs"].append(copy.deepcopy(d["limbs"][0])), "limbs[1].target"),
-]  # fmt: skip
-
-
-@pytest.mark.parametrize(("change", "field"), BAD_RESPONSES)
-def test_a_bad_response_names_the_field(change, field: str) -> None:
-    d = response()
-    change(d)
-    with pytest.raises(ValueError) as info:
-        validate_response(d)
-    assert str(info.value).startswith(f"{field}: "), str(info.value)
-
-
-def test_a_response_is_checked_against_its_request() -> None:
-    d = response()
-    r = parse_request(char4())
-    with pytest.raises(ValueError, match=r"^limbs: "):
-        validate_response(d, request=r)
-    r1 = r.model_copy(update={"targets": r.targets[:1]})
-    validate_response(d, request=r1)
-    with pytest.raises(ValueError, match=r"^solutions\[0\]\.joints: .*'Neck'"):
-        dd = copy.deepcopy(d)
-        for s in dd["solutions"]:
-            s["joints"] = {k: v for k, v in s["joints"].items() if k != "Neck"}
-        validate_response(dd, request=r1)
-    with pytest.raises(ValueError, match=r"^solutions: "):
-        validate_response(d, request=r1.model_copy(update={"solutions": 1}))
-    d["orientation"]["residuals_px"].pop()
-    with pytest.raises(ValueError, match=r"^orientation\.residuals_px: "):
-        validate_response(d, request=r1)
-
-
 # --------------------------------------------------------------------------- the docs
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "request-v1.md"
@@ -558,7 +409,7 @@ def test_the_docs_example_request_is_char4() -> None:
 
 def test_the_docs_example_response_validates() -> None:
     _, response_example = doc_json_blocks()
-    validate_response(response_example)
+    check_response(response_example)
     # it is shortened: one limb and five joints, so it does not answer the full request
-    with pytest.raises(ValueError):
-        validate_response(response_example, request=parse_request(char4()))
+    with pytest.raises(AssertionError):
+        check_response(response_example, request=parse_request(char4()))

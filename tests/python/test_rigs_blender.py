@@ -32,7 +32,7 @@ def _heads(names: list[str]) -> np.ndarray:
 @pytest.mark.parametrize("fmt", ["bvh", "glb"])
 def test_blender_sees_the_exported_pose(tmp_path: Path, fmt: str) -> None:
     actor = sp.Actor.load(CLIP)
-    binding = actor.rig
+    binding = actor.binding
     assert binding is not None
     local, shift = frame_placement(binding, *binding.rig.source.frame(60))
     positions, _ = actor.forward(local, None, shift)
@@ -43,7 +43,7 @@ def test_blender_sees_the_exported_pose(tmp_path: Path, fmt: str) -> None:
         path.write_text(export_bvh(actor, posed))
         bpy.ops.import_anim.bvh(filepath=str(path), global_scale=binding.unit_m, frame_start=1)
     else:
-        actor.rig = None  # the capsule-bone GLB, in metres
+        actor.binding = None  # the capsule-bone GLB, in metres
         path.write_bytes(export_glb(actor, posed))
         bpy.ops.import_scene.gltf(filepath=str(path))
     names = ["Hips", "LeftWrist", "RightWrist", "LeftAnkle", "RightAnkle", "Head"]

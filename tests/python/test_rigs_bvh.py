@@ -51,14 +51,14 @@ def test_the_clip_is_read_as_its_header_says() -> None:
 
 
 def test_cmu_units_and_axes_are_detected(clip_actor: sp.Actor) -> None:
-    binding = clip_actor.rig
+    binding = clip_actor.binding
     assert binding is not None
     assert binding.unit == "cmu"
     assert 1.2 < binding.stature_m < 2.0
     np.testing.assert_allclose(binding.model_from_file, [0, 0, 0, 1])
     # Fingers and thumbs have no role below them: they stay in the file, out of the actor.
     assert "LThumb" not in clip_actor.names and "LeftWrist" in clip_actor.names
-    assert sp.Actor.load(CLIP, unit="inch").rig.unit == "inch"
+    assert sp.Actor.load(CLIP, unit="inch").binding.unit == "inch"
 
 
 def _independent_fk(text: str, frame: int) -> dict[str, np.ndarray]:
@@ -123,7 +123,7 @@ def _independent_fk(text: str, frame: int) -> dict[str, np.ndarray]:
 
 @pytest.mark.parametrize("frame", [0, 40, 124])
 def test_forward_kinematics_matches_an_independent_reading(clip_actor: sp.Actor, frame: int) -> None:
-    binding = clip_actor.rig
+    binding = clip_actor.binding
     assert binding is not None
     expected = _independent_fk(CLIP.read_text(), frame)
     local, shift = frame_placement(binding, *binding.rig.source.frame(frame))
@@ -136,7 +136,7 @@ def test_forward_kinematics_matches_an_independent_reading(clip_actor: sp.Actor,
 def test_import_export_import_keeps_hierarchy_offsets_and_rotations(
     clip_actor: sp.Actor, tmp_path: Path
 ) -> None:
-    binding = clip_actor.rig
+    binding = clip_actor.binding
     assert binding is not None
     source = binding.rig.source
     translations, rotations = source.frame(77)
@@ -171,7 +171,7 @@ def test_the_default_actor_survives_bvh(tmp_path: Path) -> None:
     path = tmp_path / "default.bvh"
     path.write_text(export_bvh(actor, posed))
     again = sp.Actor.load(path)
-    assert again.rig is not None and again.rig.unit == "cm"
+    assert again.binding is not None and again.binding.unit == "cm"
     assert again.names == actor.names
     np.testing.assert_allclose(again.rest_positions(), actor.rest_positions(), atol=1e-9)
     for a, b in zip(again.joints, actor.joints, strict=True):
@@ -194,7 +194,7 @@ def test_a_posed_default_actor_round_trips(tmp_path: Path) -> None:
     path = tmp_path / "posed.bvh"
     path.write_text(export_bvh(actor, posed))
     again = sp.Actor.load(path)
-    binding = again.rig
+    binding = again.binding
     assert binding is not None
     l2, shift = frame_placement(binding, *binding.rig.source.frame(0))
     p2, _ = again.forward(l2, None, shift)
@@ -253,7 +253,7 @@ def test_bad_files_give_one_clear_error(case: str) -> None:
     with pytest.raises(RigError) as info:
         parse_bvh(text, "bad.bvh")
     message = str(info.value)
-    assert message.startswith("bad.bvh: line ") and words in message and "\n" not in message
+    assert message.startswith("actor: bad.bvh: line ") and words in message and "\n" not in message
     assert isinstance(info.value, ValueError) and info.value.field == "actor"
 
 
@@ -301,7 +301,7 @@ def test_mutated_files_load_or_fail_cleanly(mutations: list[tuple[str, int, str]
     try:
         bvh = parse_bvh(text, "mutated.bvh")
     except RigError as e:
-        assert str(e).startswith("mutated.bvh: line ") and "\n" not in str(e)
+        assert str(e).startswith("actor: mutated.bvh: line ") and "\n" not in str(e)
         return
     assert np.all(np.isfinite(bvh.motion))
     try:  # a file that parses becomes an actor, or a clear error

@@ -61,7 +61,7 @@ def test_convert_between_formats(tmp_path: Path) -> None:
     actor = sp.Actor.load(CLIP)
     assert list(doc) == actor.names and all(len(v["rotation"]) == 4 for v in doc.values())
     # Frame 60 through GLB and BVH: the same joint positions as the clip's frame 60.
-    binding = actor.rig
+    binding = actor.binding
     local, shift = sp.rigs.frame_placement(binding, *binding.rig.source.frame(60))
     expected, _ = actor.forward(local, None, shift)
     again = sp.Actor.load(bvh)
@@ -105,7 +105,7 @@ def test_pose_a_bvh_actor_from_a_relative_path_and_write_every_format(tmp_path: 
     assert exported.names == read_bvh(CLIP).names and len(exported.motion) == 1
     # The exported pose puts the wrist where result.json says.
     again = sp.Actor.load(out / "pose.bvh")
-    local, shift = sp.rigs.frame_placement(again.rig, *exported.frame(0))
+    local, shift = sp.rigs.frame_placement(again.binding, *exported.frame(0))
     wrist = again.forward(local, None, shift)[0][again.names.index("LeftWrist")]
     np.testing.assert_allclose(wrist, best["LeftWrist"]["position"], atol=1e-6)
     pose = json.loads((out / "pose.json").read_text())
@@ -122,9 +122,9 @@ def test_demo_writes_the_default_actor_as_glb_and_json(tmp_path: Path) -> None:
     result = json.loads((out / "result.json").read_text())
     best = result["solutions"][0]["joints"]
     capsules = sp.Actor.load(out / "pose.glb")  # the capsule bones, in the pose of solution 1
-    assert capsules.names == sp.Actor.default().names and capsules.rig is not None
+    assert capsules.names == sp.Actor.default().names and capsules.binding is not None
     # In the file's axes (reading it back turns the posed figure to face +Z again).
-    in_file = Rotation.from_quat(capsules.rig.model_from_file).inv().apply(capsules.rest_positions())
+    in_file = Rotation.from_quat(capsules.binding.model_from_file).inv().apply(capsules.rest_positions())
     for i, name in enumerate(capsules.names):
         np.testing.assert_allclose(in_file[i], best[name]["position"], atol=1e-5, err_msg=name)
     pose = json.loads((out / "pose.json").read_text())

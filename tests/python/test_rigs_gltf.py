@@ -40,13 +40,13 @@ def _random_pose(actor: sp.Actor, seed: int) -> tuple[Posed, np.ndarray]:
 
 def _in_file_axes(actor: sp.Actor, positions: np.ndarray) -> np.ndarray:
     """Positions in the rig file's axes (a posed file may read back with other detected axes)."""
-    if actor.rig is None:
+    if actor.binding is None:
         return positions
-    return Rotation.from_quat(actor.rig.model_from_file).inv().apply(positions)
+    return Rotation.from_quat(actor.binding.model_from_file).inv().apply(positions)
 
 
 def test_the_robot_skin_is_read(robot: sp.Actor) -> None:
-    binding = robot.rig
+    binding = robot.binding
     assert binding is not None and binding.unit == "m"
     assert binding.roles["UpperArm.L"] == "l_shoulder" and binding.roles["LowerLeg.R"] == "r_knee"
     head = robot.names.index("Head")
@@ -97,7 +97,7 @@ def test_a_gltf_with_an_embedded_buffer_is_read_and_written(robot: sp.Actor, tmp
 @pytest.mark.parametrize("source", ["default", "bvh"])
 def test_capsule_glb_reads_back_as_the_same_pose(source: str, tmp_path: Path) -> None:
     actor = sp.Actor.default() if source == "default" else sp.Actor.load(CLIP)
-    actor.rig = None  # any actor without a GLB of its own is written as capsule bones
+    actor.binding = None  # any actor without a GLB of its own is written as capsule bones
     posed, positions = _random_pose(actor, 2)
     path = tmp_path / "capsules.glb"
     path.write_bytes(export_glb(actor, posed))

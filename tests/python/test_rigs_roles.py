@@ -82,7 +82,7 @@ def test_a_mapping_overrides_the_rules(tmp_path: Path) -> None:
     assert _roles(joints, {"b0": "pelvis", "b2": "head"}) == {"b0": "pelvis", "b2": "head"}
     with pytest.raises(RigError, match="unknown role 'elbow'"):
         _roles(joints, {"b1": "elbow"})
-    with pytest.raises(RigError, match="does not have"):
+    with pytest.raises(RigError, match="lacks"):
         _roles(joints, {"nope": "head"})
     bad = tmp_path / "m.json"
     bad.write_text("[1, 2]")

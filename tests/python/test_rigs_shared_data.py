@@ -23,10 +23,10 @@ def test_every_shared_rig_loads_or_says_why(path: Path) -> None:
         message = str(e)
         assert "unsupported" in message and "\n" not in message
         return
-    assert actor.rig is not None and len(actor) >= 1
+    assert actor.binding is not None and len(actor) >= 1
     positions = actor.rest_positions()
     assert np.all(np.isfinite(positions))
-    if len(actor.rig.roles) >= 10:  # a humanoid: it stands up (BVH: about human size, by unit detection)
-        assert 0.9 < actor.rig.stature_m < (2.5 if actor.rig.rig.kind == "bvh" else 10.0)
-        head = actor.names.index(next(n for n, r in actor.rig.roles.items() if r == "head"))
+    if len(actor.binding.roles) >= 10:  # a humanoid: it stands up (BVH: about human size, by unit detection)
+        assert 0.9 < actor.binding.stature_m < (2.5 if actor.binding.rig.kind == "bvh" else 10.0)
+        head = actor.names.index(next(n for n, r in actor.binding.roles.items() if r == "head"))
         assert positions[head, 1] > positions[0, 1]

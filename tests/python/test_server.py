@@ -16,9 +16,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
+from support.responses import check_response
 
 import sketchpose as sp
-from sketchpose.request import validate_response
 from sketchpose.server import DEFAULT_MAX_UPLOAD_BYTES, create_app
 
 RIGS = Path(__file__).resolve().parents[2] / "testdata" / "rigs"
@@ -76,7 +76,7 @@ def test_pose_answers_the_request(client: TestClient, request_json: dict, actor:
     r = client.post("/api/pose", json=request_json)
     assert r.status_code == 200
     body = r.json()
-    validate_response(body, request=sp.parse_request(request_json))
+    check_response(body, request=sp.parse_request(request_json))
     # Independent check of the reported fit: reproject every marked joint through P.
     P = np.asarray(body["orientation"]["camera"]["P"])
     marks = [(v["joint"], v["xy"]) for t in request_json["targets"] for v in [t, *t["via"]]]
@@ -441,7 +441,7 @@ def _read_back(tmp_path: Path, name: str, content: bytes) -> dict[str, np.ndarra
     path = tmp_path / name
     path.write_bytes(content)
     again = sp.Actor.load(path)
-    binding = again.rig
+    binding = again.binding
     assert binding is not None
     if binding.rig.kind == "bvh":
         local, shift = frame_placement(binding, *binding.rig.source.frame(0))

@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..errors import InvalidNumberError
+
 __all__ = ["DATA_PATH", "DEFAULT_MASS_KG", "DEFAULT_STATURE_M", "default_joints"]
 
 DATA_PATH = Path(__file__).with_name("default_actor.json")
@@ -93,16 +95,16 @@ def default_joints(stature_m: float = DEFAULT_STATURE_M, mass_kg: float = DEFAUL
 
 
 def _checked(name: str, value: float, bounds: tuple[float, float], unit: str) -> float:
-    """`value` as a float, or `ValueError` when it is not a finite number within `bounds`."""
+    """`value` as a float, or `InvalidNumberError` when it is not a finite number within `bounds`."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a number, got {value!r}")
+        raise InvalidNumberError(name, f"must be a number, got {value!r}")
     value = float(value)
     low, high = bounds
     if not math.isfinite(value) or value <= 0.0:
-        raise ValueError(f"{name} must be finite and positive, got {value!r}")
+        raise InvalidNumberError(name, f"must be finite and positive, got {value!r}")
     if not low <= value <= high:
-        raise ValueError(
-            f"{name} = {value:g} {unit} is outside the supported range {low:g} to {high:g} {unit}"
+        raise InvalidNumberError(
+            name, f"{value:g} {unit} is outside the supported range {low:g} to {high:g} {unit}"
         )
     return value
 

@@ -12,7 +12,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .. import _native
-from ..api import Actor
+from ..actor import Actor
 
 FloatArray = npt.NDArray[np.float64]
 

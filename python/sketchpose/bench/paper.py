@@ -13,8 +13,9 @@ from typing import Any
 from tqdm import tqdm
 
 from .. import _native
-from ..api import Actor
+from ..actor import Actor
 from ..atomic import write_atomic, write_json_atomic
+from ..errors import InputError
 from ..request import METHODS
 from . import plots
 from .experiments import CHAINS, SKETCH_SHARE, SKETCH_SPREAD, Experiment, make_experiments
@@ -160,7 +161,7 @@ def run_paper(
 ) -> dict[str, Any]:
     """Runs the experiments and writes ``OUTPUTS`` into ``out``; returns the summary."""
     if experiments < 1:
-        raise ValueError(f"--experiments: must be at least 1, got {experiments}")
+        raise InputError("--experiments", f"must be at least 1, got {experiments}")
     actor = Actor.default()
     methods = tuple(METHODS)
     exps = make_experiments(actor, experiments, seed)

@@ -32,8 +32,9 @@ import numpy as np
 from tqdm import tqdm
 
 from .. import _native
-from ..api import Actor
+from ..actor import Actor
 from ..atomic import write_atomic, write_json_atomic
+from ..errors import InputError
 from ..request import METHODS
 from .experiments import Experiment, make_experiments, qmul, rotate
 from .paper import MAX_ITERATIONS, TOLERANCE
@@ -315,7 +316,7 @@ def run_peers(
     """Writes peers.md and peers.json into ``out``; returns the summary. Libraries that are
     not installed are skipped with a message."""
     if experiments < 1:
-        raise ValueError(f"--experiments: must be at least 1, got {experiments}")
+        raise InputError("--experiments", f"must be at least 1, got {experiments}")
     available = [p for p in PEERS if importlib.util.find_spec(PEER_MODULES[p]) is not None]
     for p in PEERS:
         if p not in available:

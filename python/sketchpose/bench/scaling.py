@@ -13,8 +13,9 @@ import numpy as np
 from tqdm import tqdm
 
 from .. import _native
-from ..api import Actor
+from ..actor import Actor
 from ..atomic import write_atomic, write_json_atomic
+from ..errors import InputError
 from ..request import METHODS
 from . import plots
 from .experiments import PRINCIPAL_PX, project, random_pose
@@ -82,7 +83,7 @@ def run_scaling(
 ) -> dict[str, Any]:
     """Writes scaling.json, scaling.png and scaling.md into ``out``; returns the summary."""
     if trials < 1:
-        raise ValueError(f"--trials: must be at least 1, got {trials}")
+        raise InputError("--trials", f"must be at least 1, got {trials}")
     rng = np.random.default_rng(seed)
     methods = tuple(METHODS)
     rows: dict[str, list[dict[str, Any]]] = {m: [] for m in methods}

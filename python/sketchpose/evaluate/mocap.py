@@ -36,7 +36,8 @@ from typing import Any
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from ..api import Actor, pose
+from ..actor import Actor
+from ..api import pose
 from ..errors import InputError
 from ..rigs import frame_placement
 from .metrics import pa_mpjpe
@@ -119,10 +120,10 @@ def sample_frames(count: int, wanted: int, skip_first: bool) -> list[int]:
 
 def _role_names(actor: Actor) -> dict[str, str]:
     """Role -> the actor's joint (the lowest joint of a shared role)."""
-    assert actor.rig is not None
+    assert actor.binding is not None
     out: dict[str, str] = {}
     for name in actor.names:
-        role = actor.rig.roles.get(name)
+        role = actor.binding.roles.get(name)
         if role is not None:
             out.setdefault(role, name)
     return out
@@ -247,7 +248,7 @@ def run_mocap(
             run.skipped.append(ClipSkip(name, str(e)))
             progress(f"[{c + 1}/{len(paths)}] {name}: skipped: {e}")
             continue
-        binding = actor.rig
+        binding = actor.binding
         assert binding is not None
         roles = _role_names(actor)
         missing = [r for r in (*_ORIENT, "l_wrist", "r_wrist", "l_ankle", "r_ankle") if r not in roles]

@@ -25,7 +25,8 @@ from .bvh import Bvh, BvhJoint, format_bvh
 from .rig import FloatArray
 
 if TYPE_CHECKING:
-    from ..api import Actor, Solution
+    from ..actor import Actor
+    from ..result import Solution
 
 __all__ = [
     "FORMATS",
@@ -64,7 +65,7 @@ class Posed:
 
 def _rig_pose(actor: Actor, pose: Posed) -> tuple[FloatArray, FloatArray]:
     """Per rig joint: translation in the parent frame (file units) and local rotation."""
-    binding = actor.rig
+    binding = actor.binding
     assert binding is not None
     rig = binding.rig
     translations = np.array(rig.offsets, dtype=np.float64)
@@ -126,8 +127,8 @@ def actor_bvh_frame(actor: Actor, pose: Posed) -> tuple[FloatArray, FloatArray]:
 
 def export_bvh(actor: Actor, pose: Posed) -> str:
     """The pose as a one-frame BVH (the rig file's layout when the actor came from one)."""
-    if actor.rig is not None and actor.rig.rig.kind == "bvh":
-        bvh: Bvh = actor.rig.rig.source
+    if actor.binding is not None and actor.binding.rig.kind == "bvh":
+        bvh: Bvh = actor.binding.rig.source
         return format_bvh(bvh.with_frame(*_rig_pose(actor, pose)))
     bvh = bvh_of_actor(actor, _default_tips(actor))
     return format_bvh(bvh.with_frame(*actor_bvh_frame(actor, pose)))

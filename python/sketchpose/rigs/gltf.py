@@ -33,7 +33,7 @@ from ..errors import RigError
 from .rig import FloatArray, Rig
 
 if TYPE_CHECKING:
-    from ..api import Actor
+    from ..actor import Actor
     from .export import Posed
 
 __all__ = ["export_glb", "read_gltf_rig"]
@@ -238,7 +238,7 @@ def _save(gltf: pygltflib.GLTF2, blob: bytearray) -> bytes:
 
 
 def _posed_copy(actor: Actor, pose: Posed) -> bytes:
-    binding = actor.rig
+    binding = actor.binding
     assert binding is not None
     rig = binding.rig
     gltf = copy.deepcopy(rig.source)
@@ -384,6 +384,6 @@ def _capsule_glb(actor: Actor, pose: Posed) -> bytes:
 
 def export_glb(actor: Actor, pose: Posed) -> bytes:
     """The pose as GLB bytes: the rig's own file when it came from a GLB, else capsule bones."""
-    if actor.rig is not None and actor.rig.rig.kind == "gltf":
+    if actor.binding is not None and actor.binding.rig.kind == "gltf":
         return _posed_copy(actor, pose)
     return _capsule_glb(actor, pose)

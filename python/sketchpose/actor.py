@@ -1,0 +1,134 @@
+"""The actor: a posable skeleton, built in or read from a rig file."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _native
+from .actors.default import DEFAULT_MASS_KG, DEFAULT_STATURE_M, default_joints
+from .errors import InputError, InvalidSkeletonError, RigError, UnknownJointError, did_you_mean
+from .rigs import RigBinding, is_rig_path, rig_joints
+
+__all__ = ["Actor"]
+
+FloatArray = npt.NDArray[np.float64]
+
+
+class Actor:
+    """A posable skeleton: joint names, hierarchy, rest pose, segments and limits.
+
+    Units are metres, kilograms and radians; the rest pose stands on y = 0 facing +Z.
+    """
+
+    def __init__(
+        self, joints: Sequence[Mapping[str, Any]], name: str = "custom", binding: RigBinding | None = None
+    ) -> None:
+        self.name = name
+        self.joints: list[dict[str, Any]] = [dict(j) for j in joints]
+        self.skeleton = _native.Skeleton(self.joints)
+        self.names: list[str] = self.skeleton.names
+        self.parents: list[int | None] = self.skeleton.parents
+        self._index = {n: i for i, n in enumerate(self.names)}
+        # How the actor maps onto the rig file it came from (None for a built-in actor).
+        self.binding = binding
+
+    @classmethod
+    def default(cls, stature_m: float = DEFAULT_STATURE_M, mass_kg: float = DEFAULT_MASS_KG) -> Actor:
+        """The anthropometric humanoid (``sketchpose/actors/default_actor.json`` names its sources)."""
+        return cls(default_joints(stature_m, mass_kg), name="default")
+
+    @classmethod
+    def load(
+        cls,
+        source: str | os.PathLike[str] = "default",
+        *,
+        unit: str | None = None,
+        roles: Mapping[str, str] | str | os.PathLike[str] | None = None,
+    ) -> Actor:
+        """``"default"``, or the path of a ``.bvh``, ``.glb`` or ``.gltf`` rig (see
+        ``sketchpose.rigs``: ``unit`` overrides the detected unit, ``roles`` maps joint
+        names to roles, as a dict or a JSON file).
+
+        >>> Actor.load("default").names[:3]
+        ['Hips', 'Spine', 'Spine1']
+        >>> Actor.load("robot.obj")  # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        sketchpose.errors.InputError: actor: unknown actor 'robot.obj'; expected 'default' or ...
+        """
+        if str(source) == "default":
+            return cls.default()
+        if is_rig_path(source):
+            joints, binding = rig_joints(source, unit=unit, roles=roles)
+            try:
+                return cls(joints, name=Path(source).stem, binding=binding)
+            except InvalidSkeletonError as e:
+                raise RigError(f"{source}: {e.problem}") from None
+        raise InputError(
+            "actor", f"unknown actor '{source}'; expected 'default' or a .bvh, .glb or .gltf file"
+        )
+
+    def __len__(self) -> int:
+        return len(self.names)
+
+    def __repr__(self) -> str:
+        return f"Actor({self.name!r}, {len(self)} joints, {self.mass_kg:.1f} kg)"
+
+    @property
+    def mass_kg(self) -> float:
+        return self.skeleton.mass_kg
+
+    def index(self, name: str, field: str = "joint") -> int:
+        """The index of joint ``name``; ``UnknownJointError`` naming ``field``, with the closest name."""
+        try:
+            return self._index[name]
+        except KeyError:
+            raise UnknownJointError(field, did_you_mean(name, self.names)) from None
+
+    def forward(
+        self,
+        local_rotations: npt.ArrayLike | None = None,
+        root_rotation: npt.ArrayLike | None = None,
+        root_translation: npt.ArrayLike | None = None,
+    ) -> tuple[FloatArray, FloatArray]:
+        """World positions ``(n, 3)`` and rotations ``(n, 4)`` ``[x, y, z, w]`` of a pose
+        (the rest pose when ``local_rotations`` is None), placed by ``W' = R W + t``."""
+        if local_rotations is None:
+            local_rotations = [j["rest_rotation"] for j in self.joints]
+        f = lambda a: None if a is None else np.asarray(a, dtype=np.float64)  # noqa: E731
+        return self.skeleton.forward(f(local_rotations), f(root_rotation), f(root_translation))
+
+    def rest_positions(self) -> FloatArray:
+        return self.forward()[0]
+
+    def chain(self, effector: str) -> list[str]:
+        """The joints whose rotations pose ``effector``, root first."""
+        return [self.names[i] for i in self.skeleton.chain(self.index(effector))]
+
+    def to_json(self) -> dict[str, Any]:
+        """The actor as ``sketchpose actor default --json`` prints it."""
+        positions = self.rest_positions()
+        return {
+            "name": self.name,
+            "mass_kg": self.mass_kg,
+            "units": {"length": "m", "mass": "kg", "angle": "rad"},
+            "joints": [
+                {
+                    "name": j["name"],
+                    "parent": None if j["parent"] is None else self.names[j["parent"]],
+                    "offset": list(j["offset"]),
+                    "rest_position": positions[i].tolist(),
+                    "rest_rotation": list(j["rest_rotation"]),
+                    "segment": {"mass_kg": j["mass_kg"], "com_local": list(j["com_local"])},
+                    "limits": j["limit"],
+                    "torso": j["torso"],
+                }
+                for i, j in enumerate(self.joints)
+            ],
+        }

@@ -1,0 +1,206 @@
+"""The response JSON contract, version 1: the one definition of what a solve answers.
+
+These pydantic models are what ``sketchpose pose`` writes as ``result.json``, what
+``POST /api/pose`` answers (and its OpenAPI response schema), and, through their JSON
+schema, the web app's ``web/src/types.ts``. ``PoseResult.to_response()`` builds them
+without validating (the core's output is trusted); ``PoseResponse.model_validate``
+checks a response read from elsewhere, including that quaternions are unit length and
+that solutions are ranked (``docs/request-v1.md``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Annotated, Literal
+
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, StrictBool, StrictInt, model_validator
+
+__all__ = [
+    "RESPONSE_VERSION",
+    "Camera",
+    "ChosenOrientation",
+    "JointPose",
+    "Limb",
+    "LimbSolution",
+    "Orientation",
+    "PoseResponse",
+    "Root",
+    "Scores",
+    "Solution",
+]
+
+RESPONSE_VERSION = 1
+
+_UNIT_TOLERANCE = 1e-6
+
+
+def _unit(q: list[float]) -> list[float]:
+    norm = math.sqrt(sum(c * c for c in q))
+    if abs(norm - 1.0) > _UNIT_TOLERANCE:
+        raise ValueError(f"must be a unit quaternion, its norm is {norm:.9g}")
+    return q
+
+
+_Finite = Annotated[float, Field(allow_inf_nan=False)]
+_NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Quaternion = Annotated[list[_Finite], Field(min_length=4, max_length=4), AfterValidator(_unit)]
+"""``[x, y, z, w]``, unit length."""
+Vec3 = Annotated[list[_Finite], Field(min_length=3, max_length=3)]
+"""``[x, y, z]`` in metres (world +Y up)."""
+
+_CONFIG = ConfigDict(extra="forbid")
+
+
+class Camera(BaseModel):
+    """The recovered camera: ``pixel ~ P [X, Y, Z, 1]``. A weak-perspective camera has
+    ``scale_px_per_m``, a perspective one ``focal_px``."""
+
+    model_config = _CONFIG
+
+    model: Literal["weak-perspective", "perspective"]
+    P: Annotated[
+        list[Annotated[list[_Finite], Field(min_length=4, max_length=4)]], Field(min_length=3, max_length=3)
+    ]
+    principal_px: Annotated[list[_Finite], Field(min_length=2, max_length=2)]
+    focal_px: Annotated[float, Field(gt=0)] | None = None
+    scale_px_per_m: Annotated[float, Field(gt=0)] | None = None
+
+    @model_validator(mode="after")
+    def _intrinsic_of_its_model(self) -> Camera:
+        needed, other = ("focal_px", "scale_px_per_m")[:: 1 if self.model == "perspective" else -1]
+        if getattr(self, needed) is None or getattr(self, other) is not None:
+            raise ValueError(f"a {self.model} camera has {needed} and not {other}")
+        last = self.P[2]
+        if self.model == "weak-perspective" and (
+            last[3] == 0 or any(abs(v) > 1e-9 * abs(last[3]) for v in last[:3])
+        ):
+            raise ValueError("a weak-perspective camera is affine: the last row of P is [0, 0, 0, w], w != 0")
+        return self
+
+
+class Root(BaseModel):
+    """The root map ``W' = R W + t`` that places the rest pose (model frame) in the world."""
+
+    model_config = _CONFIG
+
+    rotation: Quaternion
+    translation: Vec3
+
+
+class Orientation(BaseModel):
+    """A view of the torso marks: its camera, root map and reprojection residuals (px)."""
+
+    model_config = _CONFIG
+
+    camera: Camera
+    root: Root
+    residual_px: _NonNegative
+    residuals_px: Annotated[list[_NonNegative], Field(min_length=1)]
+
+
+class ChosenOrientation(Orientation):
+    """The orientation posed, with the others these marks allow (the depth mirror first)."""
+
+    alternatives: list[Orientation]
+
+
+class Scores(BaseModel):
+    """What every solution, a limb's or the whole body's, reports about itself."""
+
+    model_config = _CONFIG
+
+    rank: Annotated[StrictInt, Field(ge=1)]
+    work_j: _NonNegative
+    net_potential_j: _Finite
+    error_px: _NonNegative
+    converged: StrictBool
+    iterations: Annotated[StrictInt, Field(ge=0)]
+    time_us: _NonNegative
+
+
+def _check_ranked(solutions: list[Scores]) -> None:
+    """Ranks count 1, 2, ...; those that fit the marks as well as the best (within 1 px or
+    10 %) come first, least work first, then the others, least work first."""
+    best = min((s.error_px for s in solutions), default=0.0)
+
+    def key(s: Scores) -> tuple[bool, float]:
+        return (s.error_px > best + max(1.0, 0.1 * best), s.work_j)
+
+    for i, s in enumerate(solutions):
+        if s.rank != i + 1:
+            raise ValueError(f"solution {i} has rank {s.rank}; ranks count 1, 2, ... in order")
+        if i and key(s) < key(solutions[i - 1]):
+            raise ValueError(f"solution {i} is ranked after a worse one (by fit, then work_j)")
+
+
+class LimbSolution(Scores):
+    """One configuration of one limb."""
+
+
+class Limb(BaseModel):
+    """A target's limb: ``chain`` runs from its first rotating joint down to ``target``."""
+
+    model_config = _CONFIG
+
+    target: str
+    chain: Annotated[list[str], Field(min_length=1)]
+    solutions: Annotated[list[LimbSolution], Field(min_length=1)]
+
+    @model_validator(mode="after")
+    def _consistent(self) -> Limb:
+        if self.chain[-1] != self.target:
+            raise ValueError(f"chain must end with the target {self.target!r}")
+        _check_ranked(list(self.solutions))
+        return self
+
+
+class JointPose(BaseModel):
+    """A joint of a full-body pose: rotation relative to its parent (the root's: the
+    world), world rotation and world position."""
+
+    model_config = _CONFIG
+
+    local_rotation: Quaternion
+    world_rotation: Quaternion
+    position: Vec3
+
+
+class Solution(Scores):
+    """A full-body pose: each target's limb solution (its rank) and every joint."""
+
+    limbs: dict[str, Annotated[StrictInt, Field(ge=1)]]
+    joints: Annotated[dict[str, JointPose], Field(min_length=1)]
+
+
+LimbPoses = list[list[dict[str, Quaternion]]]
+"""``[limb][rank - 1][joint]``: each limb solution's chain rotations (local)."""
+
+
+class PoseResponse(BaseModel):
+    """The answer to a request (version 1). ``limb_poses`` is outside v1: the server adds
+    it when asked (``?limb_poses=true``), so a page can combine limb choices that no
+    full-body solution holds."""
+
+    model_config = _CONFIG
+
+    version: Literal[1]
+    orientation: ChosenOrientation
+    solutions: Annotated[list[Solution], Field(min_length=1)]
+    limbs: list[Limb]
+    limb_poses: LimbPoses | None = None
+
+    @model_validator(mode="after")
+    def _consistent(self) -> PoseResponse:
+        _check_ranked(list(self.solutions))
+        sizes = {limb.target: len(limb.solutions) for limb in self.limbs}
+        if len(sizes) != len(self.limbs):
+            raise ValueError("a target appears twice in limbs")
+        names = set(self.solutions[0].joints)
+        for i, s in enumerate(self.solutions):
+            if s.limbs.keys() != sizes.keys() or any(r > sizes[t] for t, r in s.limbs.items()):
+                raise ValueError(f"solutions[{i}].limbs must pick one existing solution per limb")
+            if set(s.joints) != names:
+                raise ValueError(f"solutions[{i}].joints must name the same joints as solutions[0]")
+        if self.limb_poses is not None and [len(p) for p in self.limb_poses] != list(sizes.values()):
+            raise ValueError("limb_poses must hold one entry per limb solution")
+        return self

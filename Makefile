@@ -39,12 +39,13 @@ test-rust: ## Rust unit, property and integration tests
 test-python: install ## Python tests (pytest, hypothesis)
 	$(PY) -m pytest -q
 
-lint: install ## clippy, rustfmt, ruff, stubtest
+lint: install ## clippy, rustfmt, ruff, stubtest, import contracts (no circles)
 	cargo clippy --workspace --all-targets --quiet -- -D warnings
 	cargo fmt --all -- --check
 	$(VENV)/bin/ruff check python tests testdata
 	$(VENV)/bin/ruff format --check python tests testdata
 	$(PY) -m mypy.stubtest sketchpose._native
+	$(VENV)/bin/lint-imports --no-cache
 
 format: ## Format Rust and Python
 	cargo fmt --all

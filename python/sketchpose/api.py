@@ -40,6 +40,18 @@ def pose(
     ``view`` 0 poses in the orientation sketchpose chooses; ``k > 0`` in its ``k``-th
     alternative (1: the depth-mirrored one), whose place in ``alternatives`` the chosen
     one then takes. A view past the last raises ``InputError`` with field ``view``.
+
+    >>> import sketchpose as sp
+    >>> result = sp.pose(sp.Actor.default(), sp.demo_request())
+    >>> [limb.target for limb in result.limbs]
+    ['RightHand', 'LeftHand', 'RightFoot', 'LeftFoot']
+    >>> best = result.solutions[0]
+    >>> best.rank, best.work_j <= result.solutions[-1].work_j
+    (1, True)
+    >>> sp.pose(sp.Actor.default(), sp.demo_request(), view=9)
+    Traceback (most recent call last):
+    ...
+    sketchpose.errors.InputError: view: no view 9; these marks give 2 (0 to 1)
     """
     req = request if isinstance(request, PoseRequest) else parse_request(request)
     if not (isinstance(view, int) and view >= 0):
@@ -80,7 +92,23 @@ def orient(
     focal_px: float | None = None,
 ) -> list[Orientation]:
     """Orientation hypotheses for torso ``marks`` (joint name -> pixel), the chosen one
-    first, then its alternatives (the depth-mirrored view among them)."""
+    first, then its alternatives (the depth-mirrored view among them).
+
+    The marks of the rest pose seen from the front, 200 px per metre, give back that
+    view: no rotation, a residual of zero and a scale of 200.
+
+    >>> import numpy as np, sketchpose as sp
+    >>> actor = sp.Actor.default()
+    >>> torso = ["Hips", "Spine1", "Neck", "LeftArm", "RightArm", "LeftUpLeg", "RightUpLeg"]
+    >>> rest = actor.rest_positions()
+    >>> marks = {j: (500 + 200 * rest[actor.index(j)][0], 500 - 200 * rest[actor.index(j)][1]) for j in torso}
+    >>> views = sp.orient(actor, marks, image_size=(1000, 1000))
+    >>> chosen = views[0]
+    >>> round(chosen.residual_px, 6), round(chosen.scale_px_per_m, 3)
+    (0.0, 200.0)
+    >>> bool(np.allclose(abs(chosen.rotation[3]), 1.0))
+    True
+    """
     req: dict[str, Any] = {
         "version": 1,
         "image": {"width": image_size[0], "height": image_size[1]},

@@ -7,7 +7,7 @@ PY := $(VENV)/bin/python
 OUT ?= out
 # Defined before the rules that name them (make expands prerequisites as it reads them).
 WEBAPP := python/sketchpose/webapp/index.html
-WEB_SRC := $(wildcard web/src/*.ts web/src/*.css) web/index.html web/package.json web/vite.config.ts web/tsconfig.json
+WEB_SRC := $(shell find web/src -type f) web/index.html web/package.json web/vite.config.ts web/tsconfig.json
 
 .DEFAULT_GOAL := help
 .PHONY: help install demo test test-rust test-python lint format bench clean eval-mocap serve web test-web test-e2e
@@ -39,7 +39,8 @@ test-rust: ## Rust unit, property and integration tests
 test-python: install ## Python tests (pytest, hypothesis)
 	$(PY) -m pytest -q
 
-lint: install ## clippy, rustfmt, ruff, stubtest
+lint: install web/node_modules/.package-lock.json ## madge (no import circles in the web app), clippy, rustfmt, ruff, stubtest
+	cd web && npx madge --circular --extensions ts --ts-config tsconfig.json src
 	cargo clippy --workspace --all-targets --quiet -- -D warnings
 	cargo fmt --all -- --check
 	$(VENV)/bin/ruff check python tests testdata

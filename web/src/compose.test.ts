@@ -1,9 +1,8 @@
 import { describe, expect, it } from "vitest";
 import { compose, limbChoices, poseJson } from "./compose";
-import { project } from "./conventions";
 import actorJson from "./fixtures/default-actor.json";
 import responseJson from "./fixtures/demo-response.json";
-import type { ActorJson, PoseResponse, Vec3 } from "./types";
+import type { ActorJson, PoseResponse, Quat, Vec2, Vec3 } from "./types";
 
 const actor = actorJson as unknown as ActorJson;
 const response = responseJson as unknown as PoseResponse;
@@ -21,10 +20,44 @@ describe("compose", () => {
     });
   });
 
-  it("projects with the response's camera", () => {
-    const posed = compose(actor, response, response.solutions[0].limbs);
-    const P = response.orientation.camera.P;
-    posed.positions.forEach((p, i) => expect(posed.pixels[i]).toEqual(project(P, p as Vec3)));
+  it("projects with the response's camera (pixels worked out by hand)", () => {
+    // Hips at (0.2, 1, 0.3), turned 90 degrees about +Z; Head 0.5 m up Hips' y axis, which
+    // the turn points along world -x: Head at (-0.3, 1, 0.3). Every column of P counts, and
+    // it divides by w = 2.
+    const scores = { rank: 1, work_j: 0, net_potential_j: 0, error_px: 0, converged: true, iterations: 0, time_us: 0 };
+    const turn: Quat = [0, 0, Math.SQRT1_2, Math.SQRT1_2];
+    const tiny: ActorJson = {
+      name: "two",
+      mass_kg: 1,
+      joints: [
+        { name: "Hips", parent: null, offset: [0, 1, 0], rest_position: [0, 1, 0], rest_rotation: [0, 0, 0, 1], torso: true },
+        { name: "Head", parent: "Hips", offset: [0, 0.5, 0], rest_position: [0, 1.5, 0], rest_rotation: [0, 0, 0, 1], torso: false },
+      ],
+      chains: {},
+      marks_as: {},
+    };
+    const orientation = {
+      camera: { model: "perspective", P: [[100, 0, 100, 20], [0, -100, 0, 200], [0, 0, 0, 2]], principal_px: [25, 100] as Vec2 },
+      root: { rotation: turn, translation: [0.2, 0, 0.3] as Vec3 },
+      residual_px: 0,
+      residuals_px: [],
+    };
+    const world = (position: Vec3) => ({ local_rotation: [0, 0, 0, 1] as Quat, world_rotation: turn, position });
+    const answer: PoseResponse = {
+      version: 1,
+      // The alternative's camera is another one: compose must use the chosen view's.
+      orientation: { ...orientation, alternatives: [{ ...orientation, camera: { ...orientation.camera, P: [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 0, 1]] } }] },
+      solutions: [{ ...scores, limbs: {}, joints: { Hips: { ...world([0.2, 1, 0.3]), local_rotation: turn }, Head: world([-0.3, 1, 0.3]) } }],
+      limbs: [],
+    };
+    const posed = compose(tiny, answer, {});
+    // u = (100 x + 100 z + 20) / 2, v = (-100 y + 200) / 2.
+    // Hips: ((20 + 30 + 20) / 2, (-100 + 200) / 2); Head: ((-30 + 30 + 20) / 2, 50).
+    const expected: Vec2[] = [
+      [35, 50],
+      [10, 50],
+    ];
+    posed.pixels.forEach((px, i) => px.forEach((v, k) => expect(v).toBeCloseTo(expected[i][k], 9)));
   });
 
   it("changes only the chosen limb when a limb's solution is flipped", () => {

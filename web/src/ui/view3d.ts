@@ -2,8 +2,8 @@
 // picture's camera, so it starts as the picture shows the actor. Clicking a joint picks it.
 import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
-import type { Posed } from "./compose";
-import { CONFIG } from "./config";
+import type { Posed } from "../compose";
+import { CONFIG } from "../config";
 
 export class View3D {
   private readonly renderer: THREE.WebGLRenderer;

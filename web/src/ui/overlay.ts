@@ -1,9 +1,9 @@
 // The picture with its marks and the posed skeleton projected over it, on a 2D canvas.
 // Image pixels (origin top-left, y down) map to canvas pixels by one scale and offset.
-import { roleOf } from "./bones";
-import type { Posed } from "./compose";
-import { CONFIG } from "./config";
-import type { MarkJson, Vec2 } from "./types";
+import { roleOf } from "../bones";
+import type { Posed } from "../compose";
+import { CONFIG } from "../config";
+import type { MarkJson, Vec2 } from "../types";
 
 export interface Fit {
   scale: number;

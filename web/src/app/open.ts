@@ -1,0 +1,53 @@
+// Opening the user's files: a picture, a saved session or a rig (BVH, GLB).
+import { parseSessionFile } from "../session";
+import { describe, showError } from "./errors";
+import { decode, readAs, usePicture } from "./picture";
+import { api } from "./server";
+import { solve } from "./solve";
+import { state } from "./state";
+
+export async function openPicture(file: File): Promise<void> {
+  try {
+    if (!file.type.startsWith("image/")) {
+      throw new Error(`picture: '${file.name}' is not an image (${file.type || "unknown type"}); open a PNG, JPEG or WebP`);
+    }
+    const url = await readAs(file, "dataURL");
+    const img = await decode(url, file.name);
+    const picture = { name: file.name, width: img.naturalWidth, height: img.naturalHeight, url };
+    await usePicture(picture, img, [], { view: 0, limbs: {} });
+    showError(null);
+  } catch (e) {
+    showError(describe(e));
+  }
+}
+
+export async function openSession(file: File): Promise<void> {
+  try {
+    const s = parseSessionFile(await readAs(file, "text"));
+    const img = await decode(s.picture.url, s.picture.name);
+    await usePicture(s.picture, img, s.marks, s.choices);
+    showError(null);
+  } catch (e) {
+    showError(describe(e));
+  }
+}
+
+export async function openRig(file: File): Promise<void> {
+  try {
+    const { id, actor } = await api.uploadActor(file, file.name);
+    state.actor = actor;
+    state.actorId = id;
+    showError(null);
+    await solve();
+  } catch (e) {
+    showError(describe(e));
+  }
+}
+
+/** A dropped file, opened by its name's extension. */
+export function openAny(f: File): Promise<void> {
+  const name = f.name.toLowerCase();
+  if (/\.(bvh|glb|gltf)$/.test(name)) return openRig(f);
+  if (name.endsWith(".json")) return openSession(f);
+  return openPicture(f);
+}

@@ -1,0 +1,40 @@
+// The page's state: the session (plain data), the actor and the last answer. The browser
+// tests and the console read it as window.__sketchpose.state.
+import { BONE_NAMES } from "../bones";
+import type { Posed } from "../compose";
+import type { Choices, Session } from "../session";
+import type { ActorJson, MarkJson, PoseResponse } from "../types";
+
+export interface State {
+  session: Session;
+  actor: ActorJson | null;
+  actorId: string;
+  selected: string | null;
+  response: PoseResponse | null;
+  posed: Posed | null;
+  missing: string | null;
+  error: string | null;
+  /** Completed solves; for each success, the time from sending it to the redrawn views (ms),
+   * split into the API round trip and the compose + redraw of both views. */
+  solves: number;
+  timings: { total_ms: number; request_ms: number; draw_ms: number; dragging: boolean }[];
+}
+
+/** What undo and redo restore. */
+export type Snapshot = { marks: MarkJson[]; choices: Choices };
+
+export const state: State = {
+  session: { picture: { name: "", width: 1, height: 1, url: "" }, marks: [], choices: { view: 0, limbs: {} } },
+  actor: null,
+  actorId: "default",
+  selected: BONE_NAMES[0],
+  response: null,
+  posed: null,
+  missing: null,
+  error: null,
+  solves: 0,
+  timings: [],
+};
+
+/** The session's picture decoded for drawing (outside `state`, which stays plain data). */
+export const picture: { image: HTMLImageElement | null } = { image: null };

@@ -1,0 +1,59 @@
+// The header's buttons and file inputs, the mirror button, and the picture as a drop
+// target for any file the page opens.
+import { toggleMirror } from "../app/choices";
+import { demoMarks } from "../app/demo";
+import { showError } from "../app/errors";
+import { exportFile, exportPose, saveSession } from "../app/export";
+import { history, redo, undo } from "../app/history";
+import { openAny, openPicture, openRig, openSession } from "../app/open";
+import { state } from "../app/state";
+import { $ } from "./dom";
+
+function onFile(input: HTMLInputElement, use: (f: File) => Promise<void>): void {
+  input.onchange = () => {
+    const f = input.files?.[0];
+    input.value = "";
+    if (f) void use(f);
+  };
+}
+
+export function listenControls(): void {
+  onFile($<HTMLInputElement>("picture-file"), openPicture);
+  onFile($<HTMLInputElement>("rig-file"), openRig);
+  onFile($<HTMLInputElement>("session-file"), openSession);
+  $("open-picture").onclick = () => $("picture-file").click();
+  $("open-rig").onclick = () => $("rig-file").click();
+  $("open-session").onclick = () => $("session-file").click();
+  $("save-session").onclick = saveSession;
+  $("export-pose").onclick = exportPose;
+  $("export-bvh").onclick = () => void exportFile("bvh");
+  $("export-glb").onclick = () => void exportFile("glb");
+  $("demo-marks").onclick = () => void demoMarks();
+  $("undo").onclick = undo;
+  $("redo").onclick = redo;
+  $("mirror").onclick = toggleMirror;
+  $("error-close").onclick = () => showError(null);
+
+  const pictureBox = $("picture");
+  pictureBox.addEventListener("dragover", (e) => {
+    e.preventDefault();
+    pictureBox.classList.add("drop");
+  });
+  pictureBox.addEventListener("dragleave", () => pictureBox.classList.remove("drop"));
+  pictureBox.addEventListener("drop", (e) => {
+    e.preventDefault();
+    pictureBox.classList.remove("drop");
+    const f = e.dataTransfer?.files[0];
+    if (f) void openAny(f);
+  });
+}
+
+/** The buttons whose use depends on the state: the mirror, undo and redo. */
+export function renderControls(): void {
+  const r = state.response;
+  const mirror = $<HTMLButtonElement>("mirror");
+  mirror.disabled = !r || r.orientation.alternatives.length === 0;
+  mirror.classList.toggle("on", state.session.choices.view === 1);
+  $<HTMLButtonElement>("undo").disabled = !history.canUndo;
+  $<HTMLButtonElement>("redo").disabled = !history.canRedo;
+}

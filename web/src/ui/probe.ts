@@ -1,0 +1,32 @@
+// The state and a few coordinates for the browser tests and the console, as
+// window.__sketchpose.
+import { isIdle } from "../app/solve";
+import { state } from "../app/state";
+import type { Vec2 } from "../types";
+import { toCanvas } from "./overlay";
+import type { Page } from "./page";
+
+declare global {
+  interface Window {
+    __sketchpose: unknown;
+  }
+}
+
+export function exposeForTests(page: Page): void {
+  window.__sketchpose = {
+    state,
+    /** Page (client) coordinates of an image pixel, as a pointer event would carry them. */
+    imageToClient(xy: Vec2): Vec2 {
+      const r = page.overlay.canvas.getBoundingClientRect();
+      const [x, y] = toCanvas(page.overlay.fit, xy);
+      return [r.left + x, r.top + y];
+    },
+    /** Page coordinates of a joint in the 3D view, or null when it is not shown. */
+    jointInView(joint: string): Vec2 | null {
+      return page.view3d?.screenOf(joint) ?? null;
+    },
+    get idle(): boolean {
+      return isIdle();
+    },
+  };
+}

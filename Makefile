@@ -10,7 +10,7 @@ WEBAPP := python/sketchpose/webapp/index.html
 WEB_SRC := $(shell find web/src -type f) web/index.html web/package.json web/vite.config.ts web/tsconfig.json
 
 .DEFAULT_GOAL := help
-.PHONY: help install demo test test-rust test-python lint format bench clean eval-mocap serve web test-web test-e2e
+.PHONY: help install demo test test-rust test-python lint format types bench clean eval-mocap serve web test-web test-e2e
 
 help: ## List the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F ':.*## ' '{printf "  make %-12s %s\n", $$1, $$2}'
@@ -39,7 +39,10 @@ test-rust: ## Rust unit, property and integration tests
 test-python: install ## Python tests (pytest, hypothesis)
 	$(PY) -m pytest -q
 
-lint: install web/node_modules/.package-lock.json ## clippy, rustfmt, ruff, stubtest; no import circles (madge, import-linter)
+lint: install web/node_modules/.package-lock.json ## clippy, rustfmt, ruff, stubtest; no import circles (madge, import-linter); wire types fresh
+	@t=$$(mktemp -d) && $(PY) scripts/wire_schema.py $$t/wire.schema.json && (cd web && node scripts/wire-types.mjs $$t/wire.schema.json $$t/wire.gen.ts) \
+		&& cmp -s $$t/wire.schema.json web/src/wire.schema.json && cmp -s $$t/wire.gen.ts web/src/wire.gen.ts; ok=$$?; rm -rf $$t; \
+		[ $$ok = 0 ] || { echo "lint: web/src/wire.schema.json or wire.gen.ts is stale (the pydantic models changed): run make types"; exit 1; }
 	cd web && npx madge --circular --extensions ts --ts-config tsconfig.json src
 	cargo clippy --workspace --all-targets --quiet -- -D warnings
 	cargo fmt --all -- --check
@@ -47,6 +50,11 @@ lint: install web/node_modules/.package-lock.json ## clippy, rustfmt, ruff, stub
 	$(VENV)/bin/ruff format --check python tests testdata
 	$(PY) -m mypy.stubtest sketchpose._native
 	$(VENV)/bin/lint-imports --no-cache
+
+# The web app's wire types come from the pydantic request and response models.
+types: install web/node_modules/.package-lock.json ## Regenerate web/src/wire.schema.json and wire.gen.ts from the pydantic models
+	$(PY) scripts/wire_schema.py web/src/wire.schema.json
+	cd web && npm run --silent types
 
 format: ## Format Rust and Python
 	cargo fmt --all

@@ -31,6 +31,7 @@ from pydantic import (
     field_validator,
     model_validator,
 )
+from typing_extensions import TypeAliasType
 
 from ._messages import fail, from_validation_error, join_field, kind_of, or_list, show
 from .errors import (
@@ -82,7 +83,8 @@ _Finite = Annotated[float, Strict()]
 # An integer: never a float (not even 2.0), a string or a boolean.
 _Int = Annotated[int, Strict()]
 _Name = Annotated[str, Strict(), Field(min_length=1)]
-XY = tuple[_Finite, _Finite]
+# A named alias (TypeAliasType) so that the JSON schema, and the web app's types, name it.
+XY = TypeAliasType("XY", tuple[_Finite, _Finite])
 
 _CONFIG = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
 

@@ -14,6 +14,7 @@ import math
 from typing import Annotated, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, StrictBool, StrictInt, model_validator
+from typing_extensions import TypeAliasType
 
 __all__ = [
     "RESPONSE_VERSION",
@@ -43,9 +44,12 @@ def _unit(q: list[float]) -> list[float]:
 
 _Finite = Annotated[float, Field(allow_inf_nan=False)]
 _NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-Quaternion = Annotated[list[_Finite], Field(min_length=4, max_length=4), AfterValidator(_unit)]
+# Named aliases (TypeAliasType) so that the JSON schema, and the web app's types, name them.
+Quaternion = TypeAliasType(
+    "Quaternion", Annotated[list[_Finite], Field(min_length=4, max_length=4), AfterValidator(_unit)]
+)
 """``[x, y, z, w]``, unit length."""
-Vec3 = Annotated[list[_Finite], Field(min_length=3, max_length=3)]
+Vec3 = TypeAliasType("Vec3", Annotated[list[_Finite], Field(min_length=3, max_length=3)])
 """``[x, y, z]`` in metres (world +Y up)."""
 
 _CONFIG = ConfigDict(extra="forbid")

@@ -2,7 +2,7 @@ import { describe, expect, it } from "vitest";
 import { compose, limbChoices, poseJson } from "./compose";
 import actorJson from "./fixtures/default-actor.json";
 import responseJson from "./fixtures/demo-response.json";
-import type { ActorJson, PoseResponse, Quat, Vec2, Vec3 } from "./types";
+import type { ActorJson, Orientation, PoseResponse, Quaternion, XY, Vec3 } from "./types";
 
 const actor = actorJson as unknown as ActorJson;
 const response = responseJson as unknown as PoseResponse;
@@ -25,7 +25,7 @@ describe("compose", () => {
     // the turn points along world -x: Head at (-0.3, 1, 0.3). Every column of P counts, and
     // it divides by w = 2.
     const scores = { rank: 1, work_j: 0, net_potential_j: 0, error_px: 0, converged: true, iterations: 0, time_us: 0 };
-    const turn: Quat = [0, 0, Math.SQRT1_2, Math.SQRT1_2];
+    const turn: Quaternion = [0, 0, Math.SQRT1_2, Math.SQRT1_2];
     const tiny: ActorJson = {
       name: "two",
       mass_kg: 1,
@@ -36,13 +36,13 @@ describe("compose", () => {
       chains: {},
       marks_as: {},
     };
-    const orientation = {
-      camera: { model: "perspective", P: [[100, 0, 100, 20], [0, -100, 0, 200], [0, 0, 0, 2]], principal_px: [25, 100] as Vec2 },
-      root: { rotation: turn, translation: [0.2, 0, 0.3] as Vec3 },
+    const orientation: Orientation = {
+      camera: { model: "perspective", P: [[100, 0, 100, 20], [0, -100, 0, 200], [0, 0, 0, 2]], principal_px: [25, 100] },
+      root: { rotation: turn, translation: [0.2, 0, 0.3] },
       residual_px: 0,
-      residuals_px: [],
+      residuals_px: [0, 0, 0, 0, 0],
     };
-    const world = (position: Vec3) => ({ local_rotation: [0, 0, 0, 1] as Quat, world_rotation: turn, position });
+    const world = (position: Vec3) => ({ local_rotation: [0, 0, 0, 1] as Quaternion, world_rotation: turn, position });
     const answer: PoseResponse = {
       version: 1,
       // The alternative's camera is another one: compose must use the chosen view's.
@@ -53,7 +53,7 @@ describe("compose", () => {
     const posed = compose(tiny, answer, {});
     // u = (100 x + 100 z + 20) / 2, v = (-100 y + 200) / 2.
     // Hips: ((20 + 30 + 20) / 2, (-100 + 200) / 2); Head: ((-30 + 30 + 20) / 2, 50).
-    const expected: Vec2[] = [
+    const expected: XY[] = [
       [35, 50],
       [10, 50],
     ];

@@ -1,15 +1,15 @@
 // The pose the user sees: the best full-body solution with each limb replaced by the limb
 // solution the user chose (limbs never overlap, so any combination is a valid body pose).
 import { conjugate, forward, multiply, project } from "./conventions";
-import type { ActorJson, JointPose, PoseResponse, Quat, Vec2, Vec3 } from "./types";
+import type { ActorJson, JointPose, PoseResponse, Quaternion, XY, Vec3 } from "./types";
 
 export interface Posed {
   names: string[];
   parents: (number | null)[];
   positions: Vec3[];
-  rotations: Quat[];
+  rotations: Quaternion[];
   /** Each joint's pixel in the picture. */
-  pixels: Vec2[];
+  pixels: XY[];
   /** Target joint -> 1-based rank of its limb solution. */
   limbs: Record<string, number>;
   /** Summed over the limbs (conventions.md: a body's work is the sum over its limbs). */

@@ -1,6 +1,6 @@
 import { describe, expect, it } from "vitest";
 import { forward, fromAxisAngle, project, rotate, weakRay } from "./conventions";
-import type { Quat, Vec2, Vec3 } from "./types";
+import type { Quaternion, XY, Vec3 } from "./types";
 // The shared vectors the Rust and Python tests read too.
 import vectorsJson from "../../testdata/vectors.json";
 
@@ -18,7 +18,7 @@ describe("quaternions are [x, y, z, w]", () => {
     // q and -q are the same rotation.
     const sign = Math.sign(mine[3]) === Math.sign(q.xyzw[3]) ? 1 : -1;
     close(mine.map((v) => v * sign), q.xyzw, tol.quaternion);
-    close(rotate(q.xyzw as Quat, q.vector as Vec3), q.rotated, 1e-9);
+    close(rotate(q.xyzw as Quaternion, q.vector as Vec3), q.rotated, 1e-9);
   });
 
   it("puts w last: a half turn about Z maps +X to -X", () => {
@@ -41,7 +41,7 @@ describe("image-to-world mapping", () => {
 
   it("back-projects a pixel to a ray whose points project onto that pixel", () => {
     const c = vectors.cameras.find((c: any) => c.model === "weak-perspective");
-    c.pixels.forEach((px: Vec2) => {
+    c.pixels.forEach((px: XY) => {
       const ray = weakRay(c.scale_px_per_m, c.principal_px, px);
       for (const t of [0, 1.5, -3]) {
         const p: Vec3 = [0, 1, 2].map((k) => ray.origin[k] + t * ray.direction[k]) as Vec3;

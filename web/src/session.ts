@@ -2,7 +2,7 @@
 // the request built from it; and the session file.
 import { BONES, isBone, roleOf } from "./bones";
 import { CONFIG } from "./config";
-import type { MarkJson, PoseRequest, Vec2 } from "./types";
+import type { Mark, PoseRequest, XY } from "./types";
 
 export interface Picture {
   name: string;
@@ -21,7 +21,7 @@ export interface Choices {
 
 export interface Session {
   picture: Picture;
-  marks: MarkJson[];
+  marks: Mark[];
   choices: Choices;
 }
 
@@ -66,16 +66,16 @@ export function buildRequest(
 }
 
 /** Sets (adds or moves) a joint's mark; a joint has at most one. */
-export function setMark(marks: MarkJson[], joint: string, xy: Vec2): MarkJson[] {
+export function setMark(marks: Mark[], joint: string, xy: XY): Mark[] {
   const rest = marks.filter((m) => m.joint !== joint);
   return [...rest, { joint, xy }];
 }
 
-export function removeMark(marks: MarkJson[], joint: string): MarkJson[] {
+export function removeMark(marks: Mark[], joint: string): Mark[] {
   return marks.filter((m) => m.joint !== joint);
 }
 
-export function clampToImage(xy: Vec2, p: Picture): Vec2 {
+export function clampToImage(xy: XY, p: Picture): XY {
   return [Math.min(Math.max(xy[0], 0), p.width), Math.min(Math.max(xy[1], 0), p.height)];
 }
 
@@ -146,7 +146,7 @@ export function parseSessionFile(text: string): Session {
   const limbs = d.choices?.limbs ?? {};
   return {
     picture: { name: String(p.name ?? "picture"), width: p.width, height: p.height, url: p.url },
-    marks: d.marks.map((m: MarkJson) => ({ joint: m.joint, xy: [m.xy[0], m.xy[1]] })),
+    marks: d.marks.map((m: Mark) => ({ joint: m.joint, xy: [m.xy[0], m.xy[1]] })),
     choices: { view: view === 1 ? 1 : 0, limbs: typeof limbs === "object" ? { ...limbs } : {} },
   };
 }

@@ -1,78 +1,18 @@
-// The wire formats: request/response v1 (docs/request-v1.md) and the server's actor JSON.
-// Quaternions are [x, y, z, w]; positions metres; pixels with y down.
+// The wire formats: request/response v1 (docs/request-v1.md), generated from the pydantic
+// models into wire.gen.ts, and the server's actor JSON, written here by hand because it
+// has no pydantic model yet. Quaternions are [x, y, z, w]; positions metres; pixels with
+// y down.
 
-export type Vec2 = [number, number];
-export type Vec3 = [number, number, number];
-export type Quat = [number, number, number, number];
+import type { Mark, Quaternion, Target, Vec3 } from "./wire.gen";
 
-export interface MarkJson {
-  joint: string;
-  xy: Vec2;
-}
-
-export interface TargetJson extends MarkJson {
-  via: MarkJson[];
-}
-
-export interface PoseRequest {
-  version: 1;
-  actor: string;
-  image: { width: number; height: number };
-  camera: { model: "weak-perspective" | "perspective"; focal_px?: number };
-  orient: MarkJson[];
-  targets: TargetJson[];
-  solutions: number;
-}
-
-export interface OrientationJson {
-  camera: { model: string; P: number[][]; principal_px: Vec2; scale_px_per_m?: number; focal_px?: number };
-  root: { rotation: Quat; translation: Vec3 };
-  residual_px: number;
-  residuals_px: number[];
-}
-
-export interface Scores {
-  rank: number;
-  work_j: number;
-  net_potential_j: number;
-  error_px: number;
-  converged: boolean;
-  iterations: number;
-  time_us: number;
-}
-
-export interface JointPose {
-  local_rotation: Quat;
-  world_rotation: Quat;
-  position: Vec3;
-}
-
-export interface SolutionJson extends Scores {
-  limbs: Record<string, number>;
-  joints: Record<string, JointPose>;
-}
-
-export interface LimbJson {
-  target: string;
-  chain: string[];
-  solutions: Scores[];
-}
-
-export interface PoseResponse {
-  version: 1;
-  orientation: OrientationJson & { alternatives: OrientationJson[] };
-  solutions: SolutionJson[];
-  limbs: LimbJson[];
-  /** Outside v1, with ?limb_poses=true: [limb][rank - 1][joint] = local rotation. */
-  limb_poses?: Record<string, Quat>[][];
-}
+export type * from "./wire.gen";
 
 export interface ActorJointJson {
   name: string;
   parent: string | null;
   offset: Vec3;
   rest_position: Vec3;
-  rest_rotation: Quat;
+  rest_rotation: Quaternion;
   torso: boolean;
 }
 
@@ -87,6 +27,6 @@ export interface ActorJson {
 }
 
 export interface DemoJson {
-  request: { image: { width: number; height: number }; orient: MarkJson[]; targets: TargetJson[] };
+  request: { image: { width: number; height: number }; orient: Mark[]; targets: Target[] };
   image: string;
 }

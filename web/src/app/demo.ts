@@ -1,7 +1,7 @@
 // The bundled drawing and its marks (GET /api/demo), and the page's start: the default
 // actor on the drawing, unmarked.
 import { isBone } from "../bones";
-import type { MarkJson } from "../types";
+import type { Mark } from "../types";
 import { describe, showError } from "./errors";
 import { edit } from "./history";
 import { decode, readAs, usePicture } from "./picture";
@@ -24,7 +24,7 @@ export async function demoMarks(): Promise<void> {
     if (state.session.picture.width !== req.image.width || state.session.picture.height !== req.image.height) {
       await loadDemoPicture(demo.image, req.image.width, req.image.height);
     }
-    const marks: MarkJson[] = [...req.orient, ...req.targets.flatMap((t) => [{ joint: t.joint, xy: t.xy }, ...t.via])].filter(
+    const marks: Mark[] = [...req.orient, ...req.targets.flatMap((t) => [{ joint: t.joint, xy: t.xy }, ...(t.via ?? [])])].filter(
       (m) => isBone(m.joint),
     );
     edit(() => (state.session.marks = marks));

@@ -1,6 +1,6 @@
 // Reading a picture (a file, the demo's, a session's) and starting a session on it.
 import type { Choices, Picture } from "../session";
-import type { MarkJson } from "../types";
+import type { Mark } from "../types";
 import { history } from "./history";
 import { nextUnmarked } from "./selection";
 import { solve } from "./solve";
@@ -27,7 +27,7 @@ export function decode(url: string, name: string): Promise<HTMLImageElement> {
 }
 
 /** Replaces the session: a new picture, its marks and choices, and no undo history. */
-export async function usePicture(p: Picture, img: HTMLImageElement, marks: MarkJson[], choices: Choices): Promise<void> {
+export async function usePicture(p: Picture, img: HTMLImageElement, marks: Mark[], choices: Choices): Promise<void> {
   picture.image = img;
   state.session = { picture: p, marks, choices };
   history.clear();

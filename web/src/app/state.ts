@@ -3,7 +3,7 @@
 import { BONE_NAMES } from "../bones";
 import type { Posed } from "../compose";
 import type { Choices, Session } from "../session";
-import type { ActorJson, MarkJson, PoseResponse } from "../types";
+import type { ActorJson, Mark, PoseResponse } from "../types";
 
 export interface State {
   session: Session;
@@ -21,7 +21,7 @@ export interface State {
 }
 
 /** What undo and redo restore. */
-export type Snapshot = { marks: MarkJson[]; choices: Choices };
+export type Snapshot = { marks: Mark[]; choices: Choices };
 
 export const state: State = {
   session: { picture: { name: "", width: 1, height: 1, url: "" }, marks: [], choices: { view: 0, limbs: {} } },

@@ -3,7 +3,7 @@
 import { roleOf } from "../bones";
 import type { Posed } from "../compose";
 import { CONFIG } from "../config";
-import type { MarkJson, Vec2 } from "../types";
+import type { Mark, XY } from "../types";
 
 export interface Fit {
   scale: number;
@@ -17,13 +17,13 @@ export function fitImage(imageW: number, imageH: number, w: number, h: number): 
   return { scale, dx: (w - imageW * scale) / 2, dy: (h - imageH * scale) / 2 };
 }
 
-export const toCanvas = (f: Fit, [x, y]: Vec2): Vec2 => [f.dx + x * f.scale, f.dy + y * f.scale];
-export const toImage = (f: Fit, [x, y]: Vec2): Vec2 => [(x - f.dx) / f.scale, (y - f.dy) / f.scale];
+export const toCanvas = (f: Fit, [x, y]: XY): XY => [f.dx + x * f.scale, f.dy + y * f.scale];
+export const toImage = (f: Fit, [x, y]: XY): XY => [(x - f.dx) / f.scale, (y - f.dy) / f.scale];
 
 export interface OverlayScene {
   image: HTMLImageElement | null;
-  imageSize: Vec2;
-  marks: MarkJson[];
+  imageSize: XY;
+  marks: Mark[];
   selected: string | null;
   posed: Posed | null;
 }
@@ -37,7 +37,7 @@ export class Overlay {
   }
 
   /** The joint whose mark is under a canvas point, if any. */
-  hit(marks: MarkJson[], at: Vec2): string | null {
+  hit(marks: Mark[], at: XY): string | null {
     let best: string | null = null;
     let bestD: number = CONFIG.hitRadiusPx;
     for (const m of marks) {

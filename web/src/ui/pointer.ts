@@ -6,17 +6,17 @@ import { nextUnmarked } from "../app/selection";
 import { solve } from "../app/solve";
 import { state } from "../app/state";
 import { clampToImage, setMark } from "../session";
-import type { Vec2 } from "../types";
+import type { XY } from "../types";
 import { toImage } from "./overlay";
 import type { Page } from "./page";
 
 export function listenPointer(page: Page): void {
   const canvas = page.overlay.canvas;
-  const canvasPoint = (e: PointerEvent): Vec2 => {
+  const canvasPoint = (e: PointerEvent): XY => {
     const r = canvas.getBoundingClientRect();
     return [e.clientX - r.left, e.clientY - r.top];
   };
-  const imagePoint = (e: PointerEvent): Vec2 => clampToImage(toImage(page.overlay.fit, canvasPoint(e)), state.session.picture);
+  const imagePoint = (e: PointerEvent): XY => clampToImage(toImage(page.overlay.fit, canvasPoint(e)), state.session.picture);
 
   canvas.addEventListener("pointerdown", (e) => {
     if (e.button !== 0) return;

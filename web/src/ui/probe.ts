@@ -2,7 +2,7 @@
 // window.__sketchpose.
 import { isIdle } from "../app/solve";
 import { state } from "../app/state";
-import type { Vec2 } from "../types";
+import type { XY } from "../types";
 import { toCanvas } from "./overlay";
 import type { Page } from "./page";
 
@@ -16,13 +16,13 @@ export function exposeForTests(page: Page): void {
   window.__sketchpose = {
     state,
     /** Page (client) coordinates of an image pixel, as a pointer event would carry them. */
-    imageToClient(xy: Vec2): Vec2 {
+    imageToClient(xy: XY): XY {
       const r = page.overlay.canvas.getBoundingClientRect();
       const [x, y] = toCanvas(page.overlay.fit, xy);
       return [r.left + x, r.top + y];
     },
     /** Page coordinates of a joint in the 3D view, or null when it is not shown. */
-    jointInView(joint: string): Vec2 | null {
+    jointInView(joint: string): XY | null {
       return page.view3d?.screenOf(joint) ?? null;
     },
     get idle(): boolean {

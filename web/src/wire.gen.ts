@@ -1,0 +1,213 @@
+// Generated from wire.schema.json (the pydantic models in python/sketchpose/request.py and
+// response.py) by json-schema-to-typescript; do not edit: `make types` regenerates it.
+
+/**
+ * Every message on the wire: a request (v1) or its response (v1).
+ */
+export type Wire = PoseRequest | PoseResponse;
+/**
+ * @minItems 2
+ * @maxItems 2
+ */
+export type XY = [number, number];
+/**
+ * @minItems 4
+ * @maxItems 4
+ */
+export type Quaternion = [number, number, number, number];
+/**
+ * @minItems 3
+ * @maxItems 3
+ */
+export type Vec3 = [number, number, number];
+
+/**
+ * A request to orient and pose an actor to match a picture (version 1).
+ *
+ * Fields: ``version`` (must be 1), ``actor`` (``"default"`` or the path of a ``.bvh``,
+ * ``.glb`` or ``.gltf`` rig; the CLI reads it relative to the request file), ``image``
+ * (:class:`Image`), ``camera`` (:class:`Camera`), ``orient``
+ * (at least five :class:`Mark` on rigid torso joints, distinct), ``targets``
+ * (:class:`Target` list, distinct joints), ``solutions`` (1..32, how many alternatives
+ * to return) and ``method`` (``"posechain"``, or a baseline of ``METHODS``, see
+ * ``docs/methods.md``). Every mark must lie inside the image.
+ * Instances are immutable; use ``model_copy(update=...)`` to derive a variant.
+ */
+export interface PoseRequest {
+  version: 1;
+  actor?: string;
+  image: Image;
+  camera?: RequestCamera;
+  orient: Mark[];
+  targets?: Target[];
+  solutions?: number;
+  method?: "posechain" | "jacobian" | "closest-point" | "closest-point-jacobian" | "ccd" | "fabrik";
+}
+/**
+ * The picture the marks were made on.
+ *
+ * ``width`` and ``height`` (pixels, integers > 0) define the mark coordinate frame: the
+ * origin is the top-left corner, x grows to the right and y downwards, and a mark must
+ * lie in ``[0, width] x [0, height]``. ``path`` optionally names the picture file
+ * (relative paths are relative to the request file); it is only used for overlays.
+ */
+export interface Image {
+  width: number;
+  height: number;
+  path?: string;
+}
+/**
+ * How the picture was taken.
+ *
+ * ``"weak-perspective"`` (the default; for sketches): ``u = cx + s*X``,
+ * ``v = cy - s*Y`` with one unknown scale ``s``. ``"perspective"`` (photographs): a
+ * pinhole camera at the world origin looking along -Z with image-up = world +Y,
+ * ``u = cx + f*X/(-Z)``, ``v = cy - f*Y/(-Z)``, where ``focal_px`` (``f``, pixels) is
+ * required. ``principal_px`` (``[cx, cy]``, pixels) defaults to the image centre.
+ */
+export interface RequestCamera {
+  model?: "weak-perspective" | "perspective";
+  focal_px?: number;
+  principal_px?: XY;
+}
+/**
+ * One click: the pixel ``xy`` (``[x, y]``, image pixels) where ``joint`` (a joint
+ * name of the actor, e.g. ``"LeftArm"``) appears in the picture.
+ */
+export interface Mark {
+  joint: string;
+  xy: XY;
+}
+/**
+ * A limb target: the end effector ``joint`` should project onto ``xy``.
+ *
+ * ``via`` lists optional intermediate marks on the same limb (an elbow for a hand, a
+ * knee for a foot), ordered from the chain root outwards; the upper part of the chain
+ * is posed onto them first.
+ */
+export interface Target {
+  joint: string;
+  xy: XY;
+  via?: Mark[];
+}
+/**
+ * The answer to a request (version 1). ``limb_poses`` is outside v1: the server adds
+ * it when asked (``?limb_poses=true``), so a page can combine limb choices that no
+ * full-body solution holds.
+ */
+export interface PoseResponse {
+  version: 1;
+  orientation: ChosenOrientation;
+  /**
+   * @minItems 1
+   */
+  solutions: [Solution, ...Solution[]];
+  limbs: Limb[];
+  limb_poses?: {
+    [k: string]: Quaternion;
+  }[][];
+}
+/**
+ * The orientation posed, with the others these marks allow (the depth mirror first).
+ */
+export interface ChosenOrientation {
+  camera: ResponseCamera;
+  root: Root;
+  residual_px: number;
+  /**
+   * @minItems 1
+   */
+  residuals_px: [number, ...number[]];
+  alternatives: Orientation[];
+}
+/**
+ * The recovered camera: ``pixel ~ P [X, Y, Z, 1]``. A weak-perspective camera has
+ * ``scale_px_per_m``, a perspective one ``focal_px``.
+ */
+export interface ResponseCamera {
+  model: "weak-perspective" | "perspective";
+  /**
+   * @minItems 3
+   * @maxItems 3
+   */
+  P: [[number, number, number, number], [number, number, number, number], [number, number, number, number]];
+  /**
+   * @minItems 2
+   * @maxItems 2
+   */
+  principal_px: [number, number];
+  focal_px?: number;
+  scale_px_per_m?: number;
+}
+/**
+ * The root map ``W' = R W + t`` that places the rest pose (model frame) in the world.
+ */
+export interface Root {
+  rotation: Quaternion;
+  translation: Vec3;
+}
+/**
+ * A view of the torso marks: its camera, root map and reprojection residuals (px).
+ */
+export interface Orientation {
+  camera: ResponseCamera;
+  root: Root;
+  residual_px: number;
+  /**
+   * @minItems 1
+   */
+  residuals_px: [number, ...number[]];
+}
+/**
+ * A full-body pose: each target's limb solution (its rank) and every joint.
+ */
+export interface Solution {
+  rank: number;
+  work_j: number;
+  net_potential_j: number;
+  error_px: number;
+  converged: boolean;
+  iterations: number;
+  time_us: number;
+  limbs: {
+    [k: string]: number;
+  };
+  joints: {
+    [k: string]: JointPose;
+  };
+}
+/**
+ * A joint of a full-body pose: rotation relative to its parent (the root's: the
+ * world), world rotation and world position.
+ */
+export interface JointPose {
+  local_rotation: Quaternion;
+  world_rotation: Quaternion;
+  position: Vec3;
+}
+/**
+ * A target's limb: ``chain`` runs from its first rotating joint down to ``target``.
+ */
+export interface Limb {
+  target: string;
+  /**
+   * @minItems 1
+   */
+  chain: [string, ...string[]];
+  /**
+   * @minItems 1
+   */
+  solutions: [LimbSolution, ...LimbSolution[]];
+}
+/**
+ * One configuration of one limb.
+ */
+export interface LimbSolution {
+  rank: number;
+  work_j: number;
+  net_potential_j: number;
+  error_px: number;
+  converged: boolean;
+  iterations: number;
+  time_us: number;
+}

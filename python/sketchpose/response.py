@@ -2,7 +2,7 @@
 
 These pydantic models are what ``sketchpose pose`` writes as ``result.json``, what
 ``POST /api/pose`` answers (and its OpenAPI response schema), and, through their JSON
-schema, the web app's ``web/src/types.ts``. ``PoseResult.to_response()`` builds them
+schema, the web app's ``web/src/wire.gen.ts`` (``make types``). ``PoseResult.to_response()`` builds them
 without validating (the core's output is trusted); ``PoseResponse.model_validate``
 checks a response read from elsewhere, including that quaternions are unit length and
 that solutions are ranked (``docs/request-v1.md``).

@@ -5,26 +5,61 @@
 >>> result = sp.pose(actor, sp.demo_request())
 >>> result.solutions[0].work_j >= 0
 True
+
+Names load on first use (PEP 562), so ``import sketchpose`` and the command line start
+without NumPy, pydantic or the native module until a name that needs them is read.
 """
 
-from ._native import __version__
-from .api import Actor, Limb, LimbSolution, Orientation, PoseResult, Solution, orient, pose
-from .demo import demo_request
-from .errors import (
-    BadTargetError,
-    DegenerateMarksError,
-    DuplicateJointError,
-    InputError,
-    InvalidNumberError,
-    InvalidSkeletonError,
-    MarkOutsideImageError,
-    NotRigidError,
-    RequestError,
-    RigError,
-    TooFewMarksError,
-    UnknownJointError,
-)
-from .request import METHODS, PoseRequest, parse_request
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:  # the same names, eagerly, for type checkers and IDEs
+    from ._native import __version__
+    from .api import Actor, Limb, LimbSolution, Orientation, PoseResult, Solution, orient, pose
+    from .demo import demo_request
+    from .errors import (
+        BadTargetError,
+        DegenerateMarksError,
+        DuplicateJointError,
+        InputError,
+        InvalidNumberError,
+        InvalidSkeletonError,
+        MarkOutsideImageError,
+        NotRigidError,
+        RequestError,
+        RigError,
+        TooFewMarksError,
+        UnknownJointError,
+    )
+    from .request import METHODS, PoseRequest, parse_request
+
+_MODULE_OF = {  # each name of __all__ -> the module that defines it
+    "__version__": "._native",
+    **dict.fromkeys(
+        ["Actor", "Limb", "LimbSolution", "Orientation", "PoseResult", "Solution", "orient", "pose"], ".api"
+    ),
+    "demo_request": ".demo",
+    **dict.fromkeys(
+        [
+            "BadTargetError",
+            "DegenerateMarksError",
+            "DuplicateJointError",
+            "InputError",
+            "InvalidNumberError",
+            "InvalidSkeletonError",
+            "MarkOutsideImageError",
+            "NotRigidError",
+            "RequestError",
+            "RigError",
+            "TooFewMarksError",
+            "UnknownJointError",
+        ],
+        ".errors",
+    ),
+    **dict.fromkeys(["METHODS", "PoseRequest", "parse_request"], ".request"),
+}
 
 __all__ = [
     "METHODS",
@@ -53,3 +88,25 @@ __all__ = [
     "parse_request",
     "pose",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """Imports a public name's module on first access; a submodule (``sp.rigs``) loads
+    the same way, as it did when this file imported everything eagerly."""
+    module = _MODULE_OF.get(name)
+    if module is not None:
+        value = getattr(importlib.import_module(module, __name__), name)
+        globals()[name] = value  # later reads skip this function
+        return value
+    if name.startswith("__"):  # probes such as __wrapped__ are no submodule
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    try:
+        return importlib.import_module(f".{name}", __name__)
+    except ModuleNotFoundError as e:
+        if e.name != f"{__name__}.{name}":
+            raise
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})

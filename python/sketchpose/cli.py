@@ -6,25 +6,63 @@ Exit codes: 0 success, 2 bad input or usage (one line on stderr, never a traceba
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import shutil
 import sys
 import tempfile
 import traceback
 from collections.abc import Sequence
+from functools import cached_property
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
-import numpy as np
-
-from . import __version__
-from .api import Actor, PoseResult, pose
-from .atomic import write_json_atomic
 from .errors import InputError
-from .demo import DEMO_DIR, demo_request
-from .request import PoseRequest, parse_request
-from .rigs import UNITS, frame_placement
-from .rigs.export import FORMATS, Posed, write_pose
+
+# Each command imports what it uses inside its function: building the parser loads no
+# NumPy, SciPy, pydantic or Matplotlib, so --version, --help and usage errors are quick
+# and `pose` pays only for what posing needs.
+if TYPE_CHECKING:
+    from .api import Actor, PoseResult
+    from .request import PoseRequest
+
+
+class _Names(Sequence[str]):
+    """A tuple of names that a heavy module defines (argparse choices, say), imported
+    only when argparse reads it: when an option is parsed or the help is printed."""
+
+    def __init__(self, module: str, attribute: str) -> None:
+        self._module, self._attribute = module, attribute
+
+    @cached_property
+    def _names(self) -> tuple[str, ...]:
+        return tuple(getattr(importlib.import_module(self._module, __package__), self._attribute))
+
+    def __getitem__(self, index: Any) -> Any:
+        return self._names[index]
+
+    def __len__(self) -> int:
+        return len(self._names)
+
+
+FORMATS = _Names(".rigs.export", "FORMATS")
+UNITS = _Names(".rigs", "UNITS")
+MARK_SETS = _Names(".evaluate", "MARK_SETS")
+CAMERAS = _Names(".evaluate.mocap", "CAMERAS")
+
+
+class _Version(argparse.Action):
+    """``--version``: the native module's version, read only when asked (loading the
+    extension takes about 3 ms and no NumPy; importlib.metadata takes about 100 ms)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str = argparse.SUPPRESS, **kwargs: Any) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, **kwargs)
+
+    def __call__(self, parser: argparse.ArgumentParser, *args: Any) -> NoReturn:
+        from ._native import __version__
+
+        print(f"sketchpose {__version__}")
+        parser.exit()
 
 
 class _Parser(argparse.ArgumentParser):
@@ -75,7 +113,8 @@ def write_outputs(
     """Writes result.json, overlay.png, views.png and ``pose.<fmt>`` for each of
     ``formats`` (the best solution) into ``out``: all are rendered into a scratch folder
     first and moved into place only when every one succeeded. Returns the paths."""
-    from . import render  # matplotlib loads only for the commands that draw
+    from . import render
+    from .atomic import write_json_atomic
 
     out.mkdir(parents=True, exist_ok=True)
     scratch = Path(tempfile.mkdtemp(prefix=".sketchpose-", dir=out))
@@ -100,8 +139,11 @@ def write_outputs(
             title="posed actor (solution 1)",
         )
         names = ["result.json", "overlay.png", "views.png", *(f"pose.{fmt}" for fmt in formats)]
-        for fmt in formats:
-            write_pose(actor, Posed.from_solution(best), scratch / f"pose.{fmt}", fmt)
+        if formats:  # the writers load SciPy: only when a pose file is asked for
+            from .rigs.export import Posed, write_pose
+
+            for fmt in formats:
+                write_pose(actor, Posed.from_solution(best), scratch / f"pose.{fmt}", fmt)
         for name in names:
             (scratch / name).replace(out / name)
         return [out / name for name in names]
@@ -125,6 +167,8 @@ def _table(result: PoseResult) -> str:
 
 
 def _read_request(path: Path) -> PoseRequest:
+    from .request import parse_request
+
     try:
         text = path.read_bytes()
     except OSError as e:
@@ -143,6 +187,8 @@ def _image_for(req: PoseRequest, base: Path) -> Path | None:
 
 def _actor_for(req: PoseRequest, base: Path) -> Actor:
     """The request's actor; a rig file's path is relative to the request file."""
+    from .api import Actor
+
     if req.actor == "default":
         return Actor.default()
     path = Path(req.actor)
@@ -152,6 +198,8 @@ def _actor_for(req: PoseRequest, base: Path) -> Actor:
 def _run(
     req: PoseRequest, base: Path, out: Path, actor: Actor | None = None, formats: Sequence[str] = ()
 ) -> None:
+    from .api import pose
+
     actor = actor or _actor_for(req, base)
     image = _image_for(req, base)
     result = pose(actor, req)
@@ -161,6 +209,9 @@ def _run(
 
 
 def _cmd_demo(args: argparse.Namespace) -> None:
+    from .api import Actor
+    from .demo import DEMO_DIR, demo_request
+
     req = demo_request()
     print(f"demo: AnimatedDrawings char4 (MIT), the default actor ({args.stature:.2f} m, {args.mass:.0f} kg)")
     _run(req, DEMO_DIR, Path(args.output), Actor.default(args.stature, args.mass), args.format)
@@ -172,6 +223,8 @@ def _cmd_pose(args: argparse.Namespace) -> None:
 
 
 def _cmd_actor(args: argparse.Namespace) -> None:
+    from .api import Actor
+
     actor = Actor.load(args.name, unit=args.unit, roles=args.roles)
     if args.json:
         print(json.dumps(actor.to_json(), indent=2, allow_nan=False))
@@ -194,7 +247,7 @@ def _cmd_actor(args: argparse.Namespace) -> None:
 
 
 def _cmd_bench(args: argparse.Namespace) -> None:
-    from . import bench  # matplotlib and the experiments load only for this command
+    from . import bench
 
     out = Path(args.output)
     if args.bench == "paper":
@@ -274,7 +327,11 @@ def _format_option(p: argparse.ArgumentParser) -> None:
 
 def _rig_options(p: argparse.ArgumentParser) -> None:
     p.add_argument(
-        "--unit", choices=list(UNITS), default=None, help="a rig file's length unit (default: detected)"
+        "--unit",
+        choices=UNITS,
+        metavar="UNIT",  # with a metavar, add_argument does not read the choices yet
+        default=None,
+        help="a rig file's length unit: %(choices)s (default: detected)",
     )
     p.add_argument(
         "--roles", default=None, metavar="MAPPING.json", help="joint name -> role overrides for a rig file"
@@ -282,6 +339,10 @@ def _rig_options(p: argparse.ArgumentParser) -> None:
 
 
 def _cmd_convert(args: argparse.Namespace) -> None:
+    from .api import Actor
+    from .rigs import frame_placement
+    from .rigs.export import Posed, write_pose
+
     out = Path(args.output)
     fmt = out.suffix.lower().lstrip(".")
     if fmt not in FORMATS:
@@ -358,7 +419,7 @@ def _cmd_eval_mocap(args: argparse.Namespace) -> None:
 
 
 def _cmd_serve(args: argparse.Namespace) -> None:
-    from . import server  # the web stack loads only for this command
+    from . import server
 
     if not 0 <= args.port <= 65535:
         _fail(f"--port: must be between 0 and 65535, got {args.port}")
@@ -372,7 +433,7 @@ def _cmd_serve(args: argparse.Namespace) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="sketchpose", description="Pose a 3D character from marks on a 2D picture.")
-    parser.add_argument("--version", action="version", version=f"sketchpose {__version__}")
+    parser.add_argument("--version", action=_Version, help="show the version and exit")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     demo = sub.add_parser(
@@ -425,9 +486,6 @@ def build_parser() -> argparse.ArgumentParser:
     _rig_options(c)
     c.set_defaults(run=_cmd_convert)
 
-    from .evaluate import MARK_SETS
-    from .evaluate.mocap import CAMERAS
-
     e = sub.add_parser("eval", help="evaluations against ground truth", description="Evaluations.")
     esub = e.add_subparsers(dest="evaluation", required=True, parser_class=_Parser)
     m = esub.add_parser(
@@ -446,13 +504,15 @@ def build_parser() -> argparse.ArgumentParser:
         "--marks",
         type=_list_of(str, MARK_SETS),
         default=["torso+ends+via"],
-        help=f"mark sets, comma-separated: {', '.join(MARK_SETS)} (default: torso+ends+via)",
+        # spelled out: the help must not import the evaluation (a test checks it against MARK_SETS)
+        help="mark sets, comma-separated: torso+ends, torso+ends+via, all (default: torso+ends+via)",
     )
     m.add_argument(
         "--camera",
         choices=CAMERAS,
+        metavar="MODEL",
         default="weak-perspective",
-        help="camera model (default: weak-perspective)",
+        help="camera model: %(choices)s (default: %(default)s)",
     )
     m.add_argument("--seed", type=int, default=0, help="random seed of the views and the noise (default: 0)")
     m.add_argument("-k", type=int, default=4, help="solutions per frame; 'best of k' (default: 4)")
@@ -481,6 +541,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> None:
     args = build_parser().parse_args(argv)
+    import numpy as np  # every command poses or reads rigs, so it loads NumPy anyway
+
     np.set_printoptions(suppress=True)
     try:
         args.run(args)

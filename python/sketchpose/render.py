@@ -2,9 +2,9 @@
 (:func:`overlay_png`), and the posed actor seen from the front, the side and the top
 (:func:`views_png`).
 
-Both draw with Matplotlib's Agg renderer (no display needed, safe in a server: no
-pyplot, no global state) and write the PNG atomically, so a failed render leaves no
-file behind.
+Both draw with Pillow's ImageDraw, which loads in milliseconds where Matplotlib takes
+most of a second, at twice the output size and then reduce it, so that lines and text
+are anti-aliased. The PNG is written atomically: a failed render leaves no file.
 
 Conventions: image pixels with the origin at the top-left corner, x to the right, y
 down; world metres with +Y up, the camera looking along -Z (front view: X right, Y up).
@@ -14,16 +14,13 @@ from __future__ import annotations
 
 import math
 import os
+import zlib
 from collections.abc import Iterable, Mapping, Sequence
+from functools import cache
 from typing import Any, NamedTuple
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
-from matplotlib.lines import Line2D
-from matplotlib.patches import Rectangle
-from matplotlib.patheffects import Normal, Stroke, withStroke
-from PIL import Image as PILImage
+from PIL import Image, ImageDraw, ImageFont
 
 from sketchpose.atomic import atomic_path
 
@@ -32,27 +29,25 @@ __all__ = ["MARK_STYLES", "OverlayLayout", "overlay_layout", "overlay_png", "vie
 StrPath = str | os.PathLike[str]
 Point = tuple[float, float]
 
-DPI = 100
+SUPERSAMPLE = 2  # drawn this many times larger, then reduced: anti-aliasing
 _OVERLAY_LONG_SIDE_PX = 1200  # the overlay's image area aims at this long side ...
 _OVERLAY_MAX_SCALE = 3.0  # ... without magnifying a small drawing more than 3x
 _OVERLAY_MIN_SCALE = 0.25
 
 MARK_STYLES: dict[str, dict[str, Any]] = {
-    "orient": {
-        "label": "orientation mark",
-        "marker": "o",
-        "color": "#1f77b4",
-        "size": 9,
-    },
-    "target": {"label": "target", "marker": "*", "color": "#d62728", "size": 16},
-    "via": {"label": "via mark", "marker": "D", "color": "#ff7f0e", "size": 8},
+    "orient": {"label": "orientation mark", "marker": "o", "color": "#1f77b4", "size": 13},
+    "target": {"label": "target", "marker": "*", "color": "#d62728", "size": 23},
+    "via": {"label": "via mark", "marker": "D", "color": "#ff7f0e", "size": 12},
 }
-"""Marker, colour and size (points) of each mark kind in :func:`overlay_png`."""
+"""Marker (``o`` disc, ``*`` star, ``D`` diamond), colour and size (its width in output
+pixels) of each mark kind in :func:`overlay_png`."""
 
 SKELETON_COLOR = "#2ca02c"
 LEFT_COLOR = "#1f77b4"
 RIGHT_COLOR = "#d62728"
 CENTRE_COLOR = "#444444"
+FLOOR_COLOR = "#8c6d46"
+TEXT_COLOR = "#111111"
 
 
 class OverlayLayout(NamedTuple):
@@ -83,6 +78,10 @@ def _legend_columns(width_px: int) -> int:
     return 4 if width_px >= 560 else 2
 
 
+_TITLE_BAND_PX = 26
+_LEGEND_ROW_PX = 20
+
+
 def overlay_layout(width: int, height: int, *, title: str | None = None) -> OverlayLayout:
     """The layout :func:`overlay_png` uses for an image of ``width`` x ``height`` pixels.
 
@@ -96,7 +95,7 @@ def overlay_layout(width: int, height: int, *, title: str | None = None) -> Over
     width_px = max(1, round(width * scale))
     image_px = max(1, round(height * scale))
     rows = math.ceil((len(MARK_STYLES) + 1) / _legend_columns(width_px))  # + skeleton
-    top_px = 8 + (26 if title else 0) + 20 * rows + 6
+    top_px = 8 + (_TITLE_BAND_PX if title else 0) + _LEGEND_ROW_PX * rows + 6
     return OverlayLayout(
         scale_x=width_px / width,
         scale_y=image_px / height,
@@ -106,17 +105,127 @@ def overlay_layout(width: int, height: int, *, title: str | None = None) -> Over
     )
 
 
-def _read_picture(image_path: StrPath) -> np.ndarray:
-    """The picture as an RGB uint8 array, transparent parts composited on white."""
-    with PILImage.open(image_path) as im:
+# --------------------------------------------------------------------------- drawing
+
+
+@cache
+def _font(size_px: float) -> ImageFont.FreeTypeFont | ImageFont.ImageFont:
+    """Pillow's bundled font (no font file needed), ``size_px`` high in the output."""
+    return ImageFont.load_default(size=round(size_px * SUPERSAMPLE))
+
+
+class _Pen:
+    """Draws on a canvas SUPERSAMPLE times the output size, in output pixels."""
+
+    def __init__(self, canvas: Image.Image) -> None:
+        self.canvas = canvas
+        self.draw = ImageDraw.Draw(canvas)
+
+    @staticmethod
+    def _at(x: float, y: float) -> Point:
+        return (x * SUPERSAMPLE, y * SUPERSAMPLE)
+
+    def line(self, points: Sequence[Point], colour: Any, width: float) -> None:
+        """A polyline with round caps and joints."""
+        w = width * SUPERSAMPLE
+        scaled = [self._at(*p) for p in points]
+        self.draw.line(scaled, fill=colour, width=max(1, round(w)), joint="curve")
+        for x, y in (scaled[0], scaled[-1]):
+            self.draw.ellipse((x - w / 2, y - w / 2, x + w / 2, y + w / 2), fill=colour)
+
+    def dashed(self, a: Point, b: Point, colour: Any, width: float, dash: float = 6.0) -> None:
+        """A straight line of ``dash``-long strokes and gaps."""
+        length = math.dist(a, b)
+        steps = max(1, int(length // dash))
+        for k in range(0, steps, 2):
+            t0, t1 = k * dash / length, min(1.0, (k + 1) * dash / length)
+            p0 = (a[0] + (b[0] - a[0]) * t0, a[1] + (b[1] - a[1]) * t0)
+            p1 = (a[0] + (b[0] - a[0]) * t1, a[1] + (b[1] - a[1]) * t1)
+            self.draw.line([self._at(*p0), self._at(*p1)], fill=colour, width=round(width * SUPERSAMPLE))
+
+    def marker(
+        self, kind: str, centre: Point, size: float, fill: Any, edge: Any = None, edge_width: float = 0
+    ) -> None:
+        """A disc (``o``), five-pointed star (``*``) or diamond (``D``) ``size`` wide."""
+        x, y = self._at(*centre)
+        r = size * SUPERSAMPLE / 2
+        e = round(edge_width * SUPERSAMPLE)
+        if kind == "o":
+            self.draw.ellipse((x - r, y - r, x + r, y + r), fill=fill, outline=edge, width=e)
+            return
+        if kind == "*":  # outer and inner radii alternate; the inner ratio is a regular star's
+            inner = r * math.sin(math.radians(18)) / math.sin(math.radians(126))
+            corners = [
+                (x + rr * math.sin(k * math.pi / 5), y - rr * math.cos(k * math.pi / 5))
+                for k, rr in zip(range(10), [r, inner] * 5, strict=True)
+            ]
+        else:  # "D": a square on its corner
+            corners = [(x, y - r), (x + r, y), (x, y + r), (x - r, y)]
+        self.draw.polygon(corners, fill=fill, outline=edge, width=e)
+
+    def text(
+        self,
+        at: Point,
+        text: str,
+        size: float,
+        *,
+        fill: Any = TEXT_COLOR,
+        anchor: str = "la",
+        halo: float = 0,
+        bold: bool = False,
+    ) -> None:
+        """Text ``size`` pixels high; ``halo`` rings it in white; ``bold`` thickens it."""
+        stroke, stroke_fill = (halo, "white") if halo else (0.5 if bold else 0, fill)
+        self.draw.text(
+            self._at(*at),
+            text,
+            font=_font(size),
+            fill=fill,
+            anchor=anchor,
+            stroke_width=round(stroke * SUPERSAMPLE),
+            stroke_fill=stroke_fill,
+        )
+
+    def vertical_text(self, centre: Point, text: str, size: float, fill: Any = TEXT_COLOR) -> None:
+        """Text read bottom to top, centred on ``centre``."""
+        font = _font(size)
+        left, top, right, bottom = font.getbbox(text)
+        mask = Image.new("L", (math.ceil(right - left) + 2, math.ceil(bottom - top) + 2), 0)
+        ImageDraw.Draw(mask).text((1 - left, 1 - top), text, font=font, fill=255)
+        mask = mask.transpose(Image.Transpose.ROTATE_90)
+        x, y = self._at(*centre)
+        self.canvas.paste(fill, (round(x - mask.width / 2), round(y - mask.height / 2)), mask)
+
+    def text_width(self, text: str, size: float) -> float:
+        """The width of ``text`` in output pixels."""
+        return self.draw.textlength(text, font=_font(size)) / SUPERSAMPLE
+
+
+def _reduced(canvas: Image.Image) -> Image.Image:
+    """The canvas at output size: each output pixel the mean of its SUPERSAMPLE^2 samples
+    (a box filter: four times faster than a Lanczos filter, and no ringing)."""
+    return canvas.reduce(SUPERSAMPLE)
+
+
+def _save(image: Image.Image, path: StrPath) -> None:
+    with atomic_path(path) as tmp:
+        # zlib's run-length strategy at level 1: a quarter of the default's time for the
+        # overlay of a photograph, and no more bytes
+        image.save(tmp, format="PNG", compress_level=1, compress_type=zlib.Z_RLE)
+
+
+# --------------------------------------------------------------------------- overlay
+
+
+def _read_picture(image_path: StrPath) -> Image.Image:
+    """The picture in RGB, transparent parts composited on white."""
+    with Image.open(image_path) as im:
         im.load()
         if im.mode in ("RGBA", "LA", "PA") or (im.mode == "P" and "transparency" in im.info):
             rgba = im.convert("RGBA")
-            white = PILImage.new("RGBA", rgba.size, (255, 255, 255, 255))
-            rgb = PILImage.alpha_composite(white, rgba).convert("RGB")
-        else:
-            rgb = im.convert("RGB")
-    return np.asarray(rgb)
+            white = Image.new("RGBA", rgba.size, (255, 255, 255, 255))
+            return Image.alpha_composite(white, rgba).convert("RGB")
+        return im.convert("RGB")
 
 
 def _point(value: Any, what: str) -> Point:
@@ -129,10 +238,30 @@ def _point(value: Any, what: str) -> Point:
     return (x, y)
 
 
-def _save(fig: Figure, path: StrPath) -> None:
-    FigureCanvasAgg(fig)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=DPI)
+def _overlay_header(pen: _Pen, layout: OverlayLayout, title: str | None) -> None:
+    """The title and, in rows of ``legend_columns``, a legend of the mark kinds and the skeleton."""
+    y = 8.0
+    if title:
+        pen.text((layout.width_px / 2, y + 2), title, 15, anchor="mt", bold=True)
+        y += _TITLE_BAND_PX
+    entries: list[tuple[dict[str, Any] | None, str]] = [(s, s["label"]) for s in MARK_STYLES.values()]
+    entries.append((None, "posed skeleton"))
+    columns = layout.legend_columns
+    symbol, gap, spacing, size = 22.0, 6.0, 18.0, 11.0
+    widths = [
+        max(symbol + gap + pen.text_width(label, size) for _, label in entries[c::columns])
+        for c in range(columns)
+    ]
+    left = (layout.width_px - sum(widths) - spacing * (columns - 1)) / 2
+    for k, (style, label) in enumerate(entries):
+        row, column = divmod(k, columns)
+        x = left + sum(widths[:column]) + spacing * column
+        cy = y + _LEGEND_ROW_PX * row + _LEGEND_ROW_PX / 2
+        if style is None:
+            pen.line([(x + 2, cy), (x + symbol - 2, cy)], SKELETON_COLOR, 3)
+        else:
+            pen.marker(style["marker"], (x + symbol / 2, cy), style["size"] * 0.8, style["color"], "white", 1)
+        pen.text((x + symbol + gap, cy), label, size, anchor="lm")
 
 
 def overlay_png(
@@ -171,109 +300,53 @@ def overlay_png(
     ]
     picture = _read_picture(image_path) if image_path is not None else None
 
-    fig = Figure(figsize=(layout.width_px / DPI, layout.height_px / DPI), dpi=DPI)
-    fig.patch.set_facecolor("white")
-    image_frac = (layout.height_px - layout.top_px) / layout.height_px
-    ax = fig.add_axes((0.0, 0.0, 1.0, image_frac))
-    ax.set_axis_off()
+    size = (layout.width_px, layout.height_px)
+    canvas = Image.new("RGB", (size[0] * SUPERSAMPLE, size[1] * SUPERSAMPLE), "white")
+    pen = _Pen(canvas)
+    image_area = (layout.width_px, layout.height_px - layout.top_px)
     if picture is not None:
-        ax.imshow(picture, extent=(0, width, height, 0), interpolation="antialiased")
-    else:  # a white canvas (the figure is white) with a faint frame
-        ax.add_patch(
-            Rectangle(
-                (0, 0),
-                width,
-                height,
-                facecolor="white",
-                edgecolor="#cccccc",
-                linewidth=1,
-            )
+        # resampled once to the output size; each pixel then repeated SUPERSAMPLE^2
+        # times, which the final reduction averages back to exactly that pixel
+        picture = picture.resize(image_area, Image.Resampling.LANCZOS)
+        picture = picture.resize(
+            (image_area[0] * SUPERSAMPLE, image_area[1] * SUPERSAMPLE), Image.Resampling.NEAREST
         )
-    ax.set_xlim(0, width)
-    ax.set_ylim(height, 0)
-    ax.set_aspect("auto")
-
-    outline = [Stroke(linewidth=4.5, foreground="white", alpha=0.8), Normal()]
-    for (x0, y0), (x1, y1) in segments:
-        ax.plot(
-            [x0, x1],
-            [y0, y1],
-            color=SKELETON_COLOR,
-            linewidth=2.5,
-            solid_capstyle="round",
-            path_effects=outline,
-            zorder=2,
+        canvas.paste(picture, (0, layout.top_px * SUPERSAMPLE))
+    else:  # a faint frame around the white canvas
+        pen.draw.rectangle(
+            (0, layout.top_px * SUPERSAMPLE, canvas.width - 1, canvas.height - 1),
+            outline="#cccccc",
+            width=SUPERSAMPLE,
         )
-    if segments:
-        ends = np.array([p for seg in segments for p in seg])
-        ax.scatter(ends[:, 0], ends[:, 1], s=10, color=SKELETON_COLOR, zorder=3, linewidths=0)
-
-    halo = [withStroke(linewidth=2.5, foreground="white")]
-    for joint, (x, y), kind in checked_marks:
+    out = layout.to_output
+    for a, b in segments:  # a white edge first, so the bones read on a dark picture
+        pen.line([out(*a), out(*b)], "white", 5.5)
+    for a, b in segments:
+        pen.line([out(*a), out(*b)], SKELETON_COLOR, 3.5)
+    for end in {p for seg in segments for p in seg}:
+        pen.marker("o", out(*end), 5, SKELETON_COLOR)
+    for _, xy, kind in checked_marks:
         style = MARK_STYLES[kind]
-        ax.plot(
-            [x],
-            [y],
-            linestyle="none",
-            marker=style["marker"],
-            markersize=style["size"],
-            markerfacecolor=style["color"],
-            markeredgecolor="white",
-            markeredgewidth=1.2,
-            zorder=4,
-        )
-        if label_marks and joint:
+        pen.marker(style["marker"], out(*xy), style["size"], style["color"], "white", 1.5)
+    if label_marks:
+        for joint, (x, y), kind in checked_marks:
+            if not joint:
+                continue
             right_edge = x > 0.8 * width  # keep labels near the right edge inside
-            ax.annotate(
+            u, v = out(x, y)
+            dx = MARK_STYLES[kind]["size"] / 2 + 2
+            pen.text(
+                (u - dx if right_edge else u + dx, v - 3),
                 joint,
-                (x, y),
-                xytext=(-6, 5) if right_edge else (6, 5),
-                ha="right" if right_edge else "left",
-                textcoords="offset points",
-                fontsize=7,
-                color="#111111",
-                path_effects=halo,
-                zorder=5,
-                annotation_clip=False,
+                10,
+                anchor="rs" if right_edge else "ls",
+                halo=1.5,
             )
+    _overlay_header(pen, layout, title)
+    _save(_reduced(canvas), path)
 
-    handles = [
-        Line2D(
-            [],
-            [],
-            linestyle="none",
-            marker=s["marker"],
-            markersize=s["size"] * 0.8,
-            markerfacecolor=s["color"],
-            markeredgecolor="white",
-            label=s["label"],
-        )
-        for s in MARK_STYLES.values()
-    ]
-    handles.append(Line2D([], [], color=SKELETON_COLOR, linewidth=2.5, label="posed skeleton"))
-    band_bottom = image_frac
-    if title:
-        fig.text(
-            0.5,
-            1.0 - 8 / layout.height_px,
-            title,
-            ha="center",
-            va="top",
-            fontsize=11,
-            fontweight="bold",
-        )
-    fig.legend(
-        handles=handles,
-        loc="lower center",
-        bbox_to_anchor=(0.5, band_bottom),
-        ncol=layout.legend_columns,
-        fontsize=8,
-        frameon=False,
-        handletextpad=0.4,
-        columnspacing=1.2,
-        borderaxespad=0.2,
-    )
-    _save(fig, path)
+
+# --------------------------------------------------------------------------- views
 
 
 def _side_colour(name: str | None) -> str:
@@ -282,6 +355,50 @@ def _side_colour(name: str | None) -> str:
     if name and name.startswith("Right"):
         return RIGHT_COLOR
     return CENTRE_COLOR
+
+
+def _paler(colour: str, amount: float) -> tuple[int, int, int]:
+    """``colour`` mixed with ``amount`` (0 to 1) of white."""
+    r, g, b = (int(colour[k : k + 2], 16) for k in (1, 3, 5))
+    return tuple(round(c + (255 - c) * amount) for c in (r, g, b))  # type: ignore[return-value]
+
+
+def _ticks(lo: float, hi: float) -> tuple[list[float], int]:
+    """Round tick values in ``[lo, hi]``, 1, 2, 2.5 or 5 times a power of ten apart (about
+    eight of them), and the decimals their labels need."""
+    raw = (hi - lo) / 8
+    power = 10 ** math.floor(math.log10(raw))
+    step = next(m * power for m in (1, 2, 2.5, 5, 10) if m * power >= raw)
+    decimals = max(0, -math.floor(math.log10(step) + 1e-9)) + (1 if round(step / power, 6) == 2.5 else 0)
+    first = math.ceil(lo / step - 1e-9)
+    return [k * step for k in range(first, math.floor(hi / step + 1e-9) + 1)], decimals
+
+
+class _Box(NamedTuple):
+    """A view's square plot area: ``size`` pixels wide from (``x0``, ``y0``), showing
+    ``half`` metres either side of (``h_mid``, ``v_mid``); ``down``: the vertical axis
+    points down."""
+
+    x0: float
+    y0: float
+    size: float
+    h_mid: float
+    v_mid: float
+    half: float
+    down: bool
+
+    def px(self, h: float, v: float) -> Point:
+        """Output pixel of the world coordinates ``h`` (horizontal) and ``v`` (vertical)."""
+        fh = (h - self.h_mid + self.half) / (2 * self.half)
+        fv = (v - self.v_mid + self.half) / (2 * self.half)
+        return (self.x0 + fh * self.size, self.y0 + (fv if self.down else 1 - fv) * self.size)
+
+
+_VIEWS_SIZE = (1350, 520)
+_PANEL_PX = 340  # each view is a square this wide, all at the same scale
+_PANEL_TOP = 78
+_PANEL_PITCH = _VIEWS_SIZE[0] / 3
+_FARTHEST_PALENESS = 0.6  # how much white the farthest bones get: depth as paleness
 
 
 def views_png(
@@ -301,8 +418,9 @@ def views_png(
     Panels, all at the same scale with equal aspect: *front* (the camera's view, looking
     along -Z: X right, Y up), *side* (seen from the actor's right, -X, looking along +X:
     Z right, Y up) and *top* (seen from above, looking along -Y: X right, Z down, so
-    the front is at the bottom). A floor line marks the lowest point in the front and
-    side views.
+    the front is at the bottom). In each, bones nearer the viewer are drawn over farther
+    ones and farther ones paler, so depth stays readable where limbs cross. A floor
+    line marks the lowest point in the front and side views.
     """
     pts = np.asarray(positions, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) == 0:
@@ -329,80 +447,72 @@ def views_png(
     half = max(float((hi - lo).max()) / 2 * 1.12, 0.05)
     floor_y = float(lo[1])
 
-    # (title, horizontal axis, vertical axis, vertical flipped?, labels, depth towards
-    # the viewer: nearer bones are drawn over farther ones)
+    # (title, horizontal axis, vertical axis, vertical pointing down?, labels, depth
+    # towards the viewer)
     panels = [
         ("front (looking along -Z)", 0, 1, False, "X (m)", "Y (m)", pts[:, 2]),
         ("side (from -X, looking along +X)", 2, 1, False, "Z (m)", "Y (m)", -pts[:, 0]),
         ("top (looking down along -Y)", 0, 2, True, "X (m)", "Z (m)", pts[:, 1]),
     ]
-    fig = Figure(figsize=(13.5, 5.2), dpi=DPI)
-    fig.patch.set_facecolor("white")
-    axes = fig.subplots(1, 3)
-    for ax, (name, h, v, flip, hlabel, vlabel, near) in zip(axes, panels, strict=True):
-        order = sorted(range(len(bones)), key=lambda k: near[bones[k][0]] + near[bones[k][1]])
-        for rank, k in enumerate(order):
-            p, c = bones[k]
-            ax.plot(
-                [pts[p, h], pts[c, h]],
-                [pts[p, v], pts[c, v]],
-                color=colours[c],
-                linewidth=2.2,
-                solid_capstyle="round",
-                zorder=2 + rank / max(1, len(bones)),
-            )
-        ax.scatter(pts[:, h], pts[:, v], s=14, c=colours, zorder=3, linewidths=0)
-        ax.set_xlim(centre[h] - half, centre[h] + half)
-        ax.set_ylim(centre[v] - half, centre[v] + half)
-        if flip:
-            ax.invert_yaxis()
-        if v == 1:
-            ax.axhline(floor_y, color="#8c6d46", linewidth=1.2, linestyle="--", zorder=1)
-        ax.set_aspect("equal", adjustable="box")
-        ax.set_title(name, fontsize=10)
-        ax.set_xlabel(hlabel)
-        ax.set_ylabel(vlabel)
-        ax.grid(True, color="#dddddd", linewidth=0.6, zorder=0)
-        ax.tick_params(labelsize=8)
-    handles = [
-        Line2D(
-            [],
-            [],
-            color=LEFT_COLOR,
-            linewidth=2.2,
-            marker="o",
-            markersize=4,
-            label="left",
-        ),
-        Line2D(
-            [],
-            [],
-            color=RIGHT_COLOR,
-            linewidth=2.2,
-            marker="o",
-            markersize=4,
-            label="right",
-        ),
-        Line2D(
-            [],
-            [],
-            color=CENTRE_COLOR,
-            linewidth=2.2,
-            marker="o",
-            markersize=4,
-            label="centre",
-        ),
-        Line2D(
-            [],
-            [],
-            color="#8c6d46",
-            linewidth=1.2,
-            linestyle="--",
-            label="floor (lowest point)",
-        ),
-    ]
-    fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=9, frameon=False)
+    size = _VIEWS_SIZE
+    canvas = Image.new("RGB", (size[0] * SUPERSAMPLE, size[1] * SUPERSAMPLE), "white")
+    pen = _Pen(canvas)
     if title:
-        fig.suptitle(title, fontsize=12, fontweight="bold")
-    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.17, top=0.86 if title else 0.9, wspace=0.3)
-    _save(fig, path)
+        pen.text((size[0] / 2, 12), title, 17, anchor="mt", bold=True)
+    s = _PANEL_PX
+    for k, (name, h, v, down, hlabel, vlabel, near) in enumerate(panels):
+        box = _Box(
+            _PANEL_PITCH * k + (_PANEL_PITCH - s) / 2 + 22, _PANEL_TOP, s, centre[h], centre[v], half, down
+        )
+        h_ticks, h_decimals = _ticks(centre[h] - half, centre[h] + half)
+        v_ticks, v_decimals = _ticks(centre[v] - half, centre[v] + half)
+        for value in h_ticks:  # the grid and its labels, at round values of each axis
+            u, _ = box.px(value, centre[v])
+            pen.line([(u, box.y0), (u, box.y0 + s)], "#e2e2e2", 1)
+            pen.text((u, box.y0 + s + 5), f"{round(value, h_decimals) + 0.0:.{h_decimals}f}", 11, anchor="mt")
+        for value in v_ticks:
+            _, w = box.px(centre[h], value)
+            pen.line([(box.x0, w), (box.x0 + s, w)], "#e2e2e2", 1)
+            pen.text((box.x0 - 5, w), f"{round(value, v_decimals) + 0.0:.{v_decimals}f}", 11, anchor="rm")
+        pen.draw.rectangle(
+            tuple(c * SUPERSAMPLE for c in (box.x0, box.y0, box.x0 + s, box.y0 + s)),
+            outline="#333333",
+            width=SUPERSAMPLE,
+        )
+        pen.text((box.x0 + s / 2, box.y0 - 8), name, 14, anchor="ms")
+        pen.text((box.x0 + s / 2, box.y0 + s + 24), hlabel, 14, anchor="mt")
+        pen.vertical_text((box.x0 - 58, box.y0 + s / 2), vlabel, 14)
+        if v == 1:
+            _, w = box.px(centre[h], floor_y)
+            pen.dashed((box.x0, w), (box.x0 + s, w), FLOOR_COLOR, 1.6)
+
+        # far to near: each bone, then the joint at its child end, paler with distance
+        depth = (float(near.max()) - near) / (2 * half)
+        pale = np.minimum(1.0, 1.6 * depth) * _FARTHEST_PALENESS
+        items = [(near[p] + near[c], 0, p, c) for p, c in bones] + [(2 * near[i], 1, i, i) for i in range(n)]
+        for _, is_joint, a, b in sorted(items):
+            if is_joint:
+                pen.marker("o", box.px(pts[a, h], pts[a, v]), 5.5, _paler(colours[a], float(pale[a])))
+            else:
+                shade = _paler(colours[b], float(pale[a] + pale[b]) / 2)
+                pen.line([box.px(pts[a, h], pts[a, v]), box.px(pts[b, h], pts[b, v])], shade, 3.2)
+
+    legend = [
+        (LEFT_COLOR, "left"),
+        (RIGHT_COLOR, "right"),
+        (CENTRE_COLOR, "centre"),
+        (None, "floor (lowest point)"),
+    ]
+    note = "paler: farther from the viewer"
+    widths = [34 + pen.text_width(label, 12) for _, label in legend] + [pen.text_width(note, 12)]
+    x, y = (size[0] - sum(widths) - 24 * (len(widths) - 1)) / 2, size[1] - 22
+    for (colour, label), width in zip(legend, widths, strict=False):
+        if colour is None:
+            pen.dashed((x, y), (x + 28, y), FLOOR_COLOR, 1.6, dash=5)
+        else:
+            pen.line([(x, y), (x + 28, y)], colour, 3)
+            pen.marker("o", (x + 14, y), 6, colour)
+        pen.text((x + 34, y), label, 12, anchor="lm")
+        x += width + 24
+    pen.text((x, y), note, 12, fill="#555555", anchor="lm")
+    _save(_reduced(canvas), path)

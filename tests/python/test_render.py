@@ -8,11 +8,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from matplotlib.figure import Figure
 from PIL import Image
 
 from sketchpose.atomic import atomic_path, write_atomic, write_json_atomic
-from sketchpose.render import overlay_layout, overlay_png, views_png
+from sketchpose.render import LEFT_COLOR, MARK_STYLES, overlay_layout, overlay_png, views_png
 
 CHAR4 = Path(__file__).resolve().parents[3] / "shared/data/drawings_2d_keypoints/char4/texture.png"
 needs_char4 = pytest.mark.skipif(not CHAR4.exists(), reason="shared/ drawings not present")
@@ -131,6 +130,40 @@ def test_overlay_marks_change_pixels_where_they_are(tmp_path: Path) -> None:
         assert (np.abs(centre - 255) > 40).any(), m
 
 
+def rgb(colour: str) -> np.ndarray:
+    return np.array([int(colour[k : k + 2], 16) for k in (1, 3, 5)])
+
+
+def test_overlay_marks_have_their_kinds_colour_at_their_centre(tmp_path: Path) -> None:
+    marks = [
+        {"joint": "Hips", "xy": (50, 50), "kind": "orient"},
+        {"joint": "RightHand", "xy": (150, 60), "kind": "target"},
+        {"joint": "RightForeArm", "xy": (100, 250), "kind": "via"},
+    ]
+    out = tmp_path / "marks.png"
+    overlay_png(out, width=200, height=300, marks=marks, bones_px=[], label_marks=False)
+    pixels = read_png(out).astype(int)
+    layout = overlay_layout(200, 300)
+    for m in marks:
+        u, v = (round(c) for c in layout.to_output(*m["xy"]))
+        assert np.abs(pixels[v, u] - rgb(MARK_STYLES[m["kind"]]["color"])).max() <= 12, m
+
+
+def test_overlay_labels_write_the_joint_name_beside_its_mark(tmp_path: Path) -> None:
+    marks = [{"joint": "LeftForeArm", "xy": (40, 150), "kind": "orient"}]
+    layout = overlay_layout(200, 300)
+    u, v = (round(c) for c in layout.to_output(40, 150))
+    beside = np.s_[v - 20 : v, u + 10 : u + 80]  # right of and above the mark
+
+    def dark_pixels(label_marks: bool) -> int:
+        out = tmp_path / f"labels-{label_marks}.png"
+        overlay_png(out, width=200, height=300, marks=marks, bones_px=[], label_marks=label_marks)
+        return int((read_png(out)[beside].astype(int).sum(axis=-1) < 300).sum())
+
+    assert dark_pixels(False) == 0
+    assert dark_pixels(True) > 30
+
+
 def test_overlay_layout_scales() -> None:
     small = overlay_layout(216, 475)
     assert 2.0 <= small.scale_x <= 3.0
@@ -167,11 +200,11 @@ def test_overlay_rejects_a_bad_mark_kind_and_writes_nothing(tmp_path: Path) -> N
 
 
 def test_a_failing_overlay_leaves_no_file(tmp_path: Path, monkeypatch) -> None:
-    def broken_savefig(self, *args, **kwargs):
-        Path(args[0]).write_bytes(b"partial")  # as if half-written
+    def broken_save(self, fp, *args, **kwargs):
+        Path(fp).write_bytes(b"partial")  # as if half-written
         raise RuntimeError("disk full")
 
-    monkeypatch.setattr(Figure, "savefig", broken_savefig)
+    monkeypatch.setattr(Image.Image, "save", broken_save)
     out = tmp_path / "overlay.png"
     with pytest.raises(RuntimeError, match="disk full"):
         overlay_png(out, width=50, height=50, marks=[], bones_px=[((1, 1), (40, 40))])
@@ -182,10 +215,10 @@ def test_a_failing_overlay_keeps_the_previous_file(tmp_path: Path, monkeypatch) 
     out = tmp_path / "overlay.png"
     out.write_bytes(b"old")
 
-    def broken_savefig(self, *args, **kwargs):
+    def broken_save(self, *args, **kwargs):
         raise RuntimeError("boom")
 
-    monkeypatch.setattr(Figure, "savefig", broken_savefig)
+    monkeypatch.setattr(Image.Image, "save", broken_save)
     with pytest.raises(RuntimeError):
         overlay_png(out, width=50, height=50, marks=[], bones_px=[])
     assert out.read_bytes() == b"old"
@@ -207,6 +240,40 @@ def test_views_png(tmp_path: Path) -> None:
     assert ((colours[:, 2] > 150) & (colours[:, 0] < 80)).sum() > 50
     assert ((colours[:, 0] > 180) & (colours[:, 1] < 80) & (colours[:, 2] < 80)).sum() > 50
     assert no_temp_files(tmp_path)
+
+
+def blue_runs(pixels: np.ndarray) -> list[tuple[int, int, int]]:
+    """Groups of adjacent columns holding blue ink (pale or not): (first, last, darkest
+    pixel's R+G+B), left to right."""
+    p = pixels.astype(int)
+    blue = p[..., 2] - p[..., 0] > 25
+    brightness = np.where(blue, p.sum(axis=-1), 3 * 255)
+    runs: list[tuple[int, int, int]] = []
+    for x in np.flatnonzero(blue.any(axis=0)):
+        if runs and x == runs[-1][1] + 1:
+            runs[-1] = (runs[-1][0], x, runs[-1][2])
+        else:
+            runs.append((x, x, 0))
+    return [(a, b, int(brightness[:, a : b + 1].min())) for a, b, _ in runs]
+
+
+def test_views_draw_farther_bones_paler(tmp_path: Path) -> None:
+    # two upright bones of the left side: A at x = -0.3, z = 0 and B at x = 0.3, z = 0.3.
+    # From the side (viewer at -X) A is nearer; from the front (viewer at +Z) B is.
+    positions = [[-0.3, 0.0, 0.0], [-0.3, 0.6, 0.0], [0.3, 0.0, 0.3], [0.3, 0.6, 0.3]]
+    out = tmp_path / "depth.png"
+    views_png(out, positions=positions, parents=[None, 0, None, 2], names=["LeftA"] * 2 + ["LeftB"] * 2)
+    pixels = read_png(out)
+    third = pixels.shape[1] // 3
+    body = np.s_[int(0.15 * pixels.shape[0]) : int(0.8 * pixels.shape[0])]  # the panels, no legend
+    front = blue_runs(pixels[body, :third])
+    side = blue_runs(pixels[body, third : 2 * third])
+    assert len(front) == 2 and len(side) == 2, (front, side)
+    full = rgb(LEFT_COLOR).sum()
+    # front: X to the right, so B is the right run, and nearer: drawn in the full colour
+    assert abs(front[1][2] - full) < 40 and front[0][2] > full + 150
+    # side: Z to the right, so A is the left run, and nearer
+    assert abs(side[0][2] - full) < 40 and side[1][2] > full + 150
 
 
 def test_views_without_names_and_with_minus_one_roots(tmp_path: Path) -> None:
@@ -245,10 +312,10 @@ def test_views_reject_bad_input_and_write_nothing(tmp_path: Path, positions, par
 def test_a_failing_views_render_leaves_no_file(tmp_path: Path, monkeypatch) -> None:
     positions, parents, names = skeleton_3d()
 
-    def broken_savefig(self, *args, **kwargs):
+    def broken_save(self, *args, **kwargs):
         raise OSError("no space left")
 
-    monkeypatch.setattr(Figure, "savefig", broken_savefig)
+    monkeypatch.setattr(Image.Image, "save", broken_save)
     with pytest.raises(OSError):
         views_png(tmp_path / "v.png", positions=positions, parents=parents, names=names)
     assert list(tmp_path.iterdir()) == []

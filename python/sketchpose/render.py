@@ -394,6 +394,60 @@ class _Box(NamedTuple):
         return (self.x0 + fh * self.size, self.y0 + (fv if self.down else 1 - fv) * self.size)
 
 
+def _axes(pen: _Pen, box: _Box, title: str, hlabel: str, vlabel: str, floor_y: float | None) -> None:
+    """A view's frame, grid, tick labels, title, axis labels and (at ``floor_y``) floor."""
+    s = box.size
+    for lo, hi, along_h in (
+        (box.h_mid - box.half, box.h_mid + box.half, True),
+        (box.v_mid - box.half, box.v_mid + box.half, False),
+    ):
+        ticks, decimals = _ticks(lo, hi)
+        for value in ticks:  # the grid and its labels, at round values of each axis
+            label = f"{round(value, decimals) + 0.0:.{decimals}f}"  # + 0.0: no "-0.00"
+            if along_h:
+                u, _ = box.px(value, box.v_mid)
+                pen.line([(u, box.y0), (u, box.y0 + s)], "#e2e2e2", 1)
+                pen.text((u, box.y0 + s + 5), label, 11, anchor="mt")
+            else:
+                _, w = box.px(box.h_mid, value)
+                pen.line([(box.x0, w), (box.x0 + s, w)], "#e2e2e2", 1)
+                pen.text((box.x0 - 5, w), label, 11, anchor="rm")
+    pen.draw.rectangle(
+        tuple(c * SUPERSAMPLE for c in (box.x0, box.y0, box.x0 + s, box.y0 + s)),
+        outline="#333333",
+        width=SUPERSAMPLE,
+    )
+    pen.text((box.x0 + s / 2, box.y0 - 8), title, 14, anchor="ms")
+    pen.text((box.x0 + s / 2, box.y0 + s + 24), hlabel, 14, anchor="mt")
+    pen.vertical_text((box.x0 - 58, box.y0 + s / 2), vlabel, 14)
+    if floor_y is not None:
+        _, w = box.px(box.h_mid, floor_y)
+        pen.dashed((box.x0, w), (box.x0 + s, w), FLOOR_COLOR, 1.6)
+
+
+def _views_legend(pen: _Pen, size: tuple[int, int]) -> None:
+    """The sides' colours, the floor line and what paleness means, centred at the bottom."""
+    legend = [
+        (LEFT_COLOR, "left"),
+        (RIGHT_COLOR, "right"),
+        (CENTRE_COLOR, "centre"),
+        (None, "floor (lowest point)"),
+    ]
+    note = "paler: farther from the viewer"
+    widths = [34 + pen.text_width(label, 12) for _, label in legend]
+    x = (size[0] - sum(widths) - pen.text_width(note, 12) - 24 * len(widths)) / 2
+    y = size[1] - 22
+    for (colour, label), width in zip(legend, widths, strict=True):
+        if colour is None:
+            pen.dashed((x, y), (x + 28, y), FLOOR_COLOR, 1.6, dash=5)
+        else:
+            pen.line([(x, y), (x + 28, y)], colour, 3)
+            pen.marker("o", (x + 14, y), 6, colour)
+        pen.text((x + 34, y), label, 12, anchor="lm")
+        x += width + 24
+    pen.text((x, y), note, 12, fill="#555555", anchor="lm")
+
+
 _VIEWS_SIZE = (1350, 520)
 _PANEL_PX = 340  # each view is a square this wide, all at the same scale
 _PANEL_TOP = 78
@@ -459,36 +513,12 @@ def views_png(
     pen = _Pen(canvas)
     if title:
         pen.text((size[0] / 2, 12), title, 17, anchor="mt", bold=True)
-    s = _PANEL_PX
     for k, (name, h, v, down, hlabel, vlabel, near) in enumerate(panels):
-        box = _Box(
-            _PANEL_PITCH * k + (_PANEL_PITCH - s) / 2 + 22, _PANEL_TOP, s, centre[h], centre[v], half, down
-        )
-        h_ticks, h_decimals = _ticks(centre[h] - half, centre[h] + half)
-        v_ticks, v_decimals = _ticks(centre[v] - half, centre[v] + half)
-        for value in h_ticks:  # the grid and its labels, at round values of each axis
-            u, _ = box.px(value, centre[v])
-            pen.line([(u, box.y0), (u, box.y0 + s)], "#e2e2e2", 1)
-            pen.text((u, box.y0 + s + 5), f"{round(value, h_decimals) + 0.0:.{h_decimals}f}", 11, anchor="mt")
-        for value in v_ticks:
-            _, w = box.px(centre[h], value)
-            pen.line([(box.x0, w), (box.x0 + s, w)], "#e2e2e2", 1)
-            pen.text((box.x0 - 5, w), f"{round(value, v_decimals) + 0.0:.{v_decimals}f}", 11, anchor="rm")
-        pen.draw.rectangle(
-            tuple(c * SUPERSAMPLE for c in (box.x0, box.y0, box.x0 + s, box.y0 + s)),
-            outline="#333333",
-            width=SUPERSAMPLE,
-        )
-        pen.text((box.x0 + s / 2, box.y0 - 8), name, 14, anchor="ms")
-        pen.text((box.x0 + s / 2, box.y0 + s + 24), hlabel, 14, anchor="mt")
-        pen.vertical_text((box.x0 - 58, box.y0 + s / 2), vlabel, 14)
-        if v == 1:
-            _, w = box.px(centre[h], floor_y)
-            pen.dashed((box.x0, w), (box.x0 + s, w), FLOOR_COLOR, 1.6)
-
-        # far to near: each bone, then the joint at its child end, paler with distance
-        depth = (float(near.max()) - near) / (2 * half)
-        pale = np.minimum(1.0, 1.6 * depth) * _FARTHEST_PALENESS
+        x0 = _PANEL_PITCH * k + (_PANEL_PITCH - _PANEL_PX) / 2 + 22
+        box = _Box(x0, _PANEL_TOP, _PANEL_PX, centre[h], centre[v], half, down)
+        _axes(pen, box, name, hlabel, vlabel, floor_y if v == 1 else None)
+        # far to near: each bone, and each joint over the bones that meet there
+        pale = np.minimum(1.0, 1.6 * (float(near.max()) - near) / (2 * half)) * _FARTHEST_PALENESS
         items = [(near[p] + near[c], 0, p, c) for p, c in bones] + [(2 * near[i], 1, i, i) for i in range(n)]
         for _, is_joint, a, b in sorted(items):
             if is_joint:
@@ -496,23 +526,5 @@ def views_png(
             else:
                 shade = _paler(colours[b], float(pale[a] + pale[b]) / 2)
                 pen.line([box.px(pts[a, h], pts[a, v]), box.px(pts[b, h], pts[b, v])], shade, 3.2)
-
-    legend = [
-        (LEFT_COLOR, "left"),
-        (RIGHT_COLOR, "right"),
-        (CENTRE_COLOR, "centre"),
-        (None, "floor (lowest point)"),
-    ]
-    note = "paler: farther from the viewer"
-    widths = [34 + pen.text_width(label, 12) for _, label in legend] + [pen.text_width(note, 12)]
-    x, y = (size[0] - sum(widths) - 24 * (len(widths) - 1)) / 2, size[1] - 22
-    for (colour, label), width in zip(legend, widths, strict=False):
-        if colour is None:
-            pen.dashed((x, y), (x + 28, y), FLOOR_COLOR, 1.6, dash=5)
-        else:
-            pen.line([(x, y), (x + 28, y)], colour, 3)
-            pen.marker("o", (x + 14, y), 6, colour)
-        pen.text((x + 34, y), label, 12, anchor="lm")
-        x += width + 24
-    pen.text((x, y), note, 12, fill="#555555", anchor="lm")
+    _views_legend(pen, size)
     _save(_reduced(canvas), path)

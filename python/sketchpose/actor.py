@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -13,7 +13,9 @@ import numpy.typing as npt
 from . import _native
 from .actors.default import DEFAULT_MASS_KG, DEFAULT_STATURE_M, default_joints
 from .errors import InputError, InvalidSkeletonError, RigError, UnknownJointError, did_you_mean
-from .rigs import RigBinding, is_rig_path, rig_joints
+
+if TYPE_CHECKING:
+    from .rigs import RigBinding
 
 __all__ = ["Actor"]
 
@@ -62,6 +64,9 @@ class Actor:
         ...
         sketchpose.errors.InputError: actor: unknown actor 'robot.obj'; expected 'default' or ...
         """
+        # The rig readers (and SciPy) load only for a rig: posing the default actor needs neither.
+        from .rigs import is_rig_path, rig_joints
+
         if str(source) == "default":
             return cls.default()
         if is_rig_path(source):

@@ -1,10 +1,11 @@
 """The compiled core (`crates/sketchpose-py`). Use the `sketchpose` package instead."""
 
 from collections.abc import Mapping, Sequence
-from typing import Any, final
+from typing import Any, Literal, TypedDict, final
 
 import numpy as np
 import numpy.typing as npt
+from typing_extensions import NotRequired
 
 __all__ = [
     "BadTargetError",
@@ -19,7 +20,10 @@ __all__ = [
     "TooFewMarksError",
     "UnknownJointError",
     "__version__",
+    "forward_kinematics",
+    "limit_admits",
     "project_limits",
+    "rotation_between",
     "solve",
     "solve_chain",
 ]
@@ -63,6 +67,75 @@ class Skeleton:
         root_translation: npt.NDArray[np.float64] | None = None,
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
 
+_FloatArray = npt.NDArray[np.float64]
+
+class _Orientation(TypedDict):
+    """An orientation hypothesis; ``scale_px_per_m`` for a weak-perspective camera,
+    ``focal_px`` for a perspective one."""
+
+    camera_model: Literal["weak-perspective", "perspective"]
+    scale_px_per_m: NotRequired[float]
+    focal_px: NotRequired[float]
+    principal_px: list[float]
+    P: _FloatArray
+    rotation: _FloatArray
+    translation: _FloatArray
+    residuals_px: list[float]
+    residual_px: float
+    iterations: int
+    converged: bool
+
+class _LimbSolution(TypedDict):
+    work_j: float
+    net_potential_j: float
+    error_px: float
+    error_m: float
+    converged: bool
+    iterations: int
+    time_us: float
+    local_rotations: _FloatArray
+
+class _LimbResult(TypedDict):
+    target: int
+    chain: list[int]
+    solutions: list[_LimbSolution]
+
+class _BodySolution(TypedDict):
+    limbs: list[int]
+    work_j: float
+    net_potential_j: float
+    error_px: float
+    converged: bool
+    iterations: int
+    time_us: float
+    local_rotations: _FloatArray
+    world_rotations: _FloatArray
+    positions: _FloatArray
+
+class _SolveResult(TypedDict):
+    """What ``solve`` returns: the keys are the package's vocabulary."""
+
+    orientation: _Orientation
+    alternatives: list[_Orientation]
+    limbs: list[_LimbResult]
+    solutions: list[_BodySolution]
+
+class _ChainProblem(TypedDict):
+    """One chain for ``solve_chain``: rotating joints root first, each the parent of the
+    next, then ``effector``; the full-body start pose; the camera; the effector's pixel."""
+
+    chain: Sequence[int]
+    effector: int
+    local_rotations: _FloatArray
+    root_rotation: _FloatArray
+    root_translation: _FloatArray
+    camera: str
+    intrinsic: float
+    principal_px: tuple[float, float]
+    pixel: tuple[float, float]
+    max_iterations: int
+    tolerance: float
+
 def solve(
     skeleton: Skeleton,
     *,
@@ -77,25 +150,22 @@ def solve(
     max_iterations: int = 100,
     tolerance: float = 0.001,
     view: int = 0,
-) -> dict[str, Any]: ...
+) -> _SolveResult: ...
 def solve_chain(
-    skeleton: Skeleton,
-    *,
-    method: str,
-    chain: Sequence[int],
-    effector: int,
-    local_rotations: npt.NDArray[np.float64],
-    root_rotation: npt.NDArray[np.float64],
-    root_translation: npt.NDArray[np.float64],
-    camera: str,
-    intrinsic: float,
-    principal_px: tuple[float, float],
-    pixel: tuple[float, float],
-    max_iterations: int = 100,
-    tolerance: float = 0.001,
-    repeats: int = 1,
-    trace: bool = False,
+    skeleton: Skeleton, problem: _ChainProblem, *, method: str, repeats: int = 1, trace: bool = False
 ) -> dict[str, Any]: ...
 def project_limits(
     skeleton: Skeleton, local_rotations: npt.NDArray[np.float64]
 ) -> npt.NDArray[np.float64]: ...
+def limit_admits(limit: Mapping[str, Any], delta: _FloatArray, bone: _FloatArray) -> bool:
+    """Whether a joint limit (the actor's limit dict) admits the rotation ``delta``
+    ``[x, y, z, w]`` from the rest rotation, the rest bone direction being ``bone``."""
+
+def rotation_between(a: _FloatArray, b: _FloatArray) -> _FloatArray:
+    """The minimal rotation ``[x, y, z, w]`` turning direction ``a`` onto ``b``."""
+
+def forward_kinematics(
+    parents: Sequence[int | None], offsets: _FloatArray, rotations: _FloatArray
+) -> tuple[_FloatArray, _FloatArray]:
+    """Positions ``(n, 3)`` and world rotations ``(n, 4)`` of a joint tree, parents first:
+    each joint's offset in its parent's frame and local rotation (a root's in the world)."""

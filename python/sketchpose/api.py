@@ -160,13 +160,13 @@ class Orientation:
         return cls(
             rotation=d["rotation"],
             translation=d["translation"],
-            camera_model=d["model"],
+            camera_model=d["camera_model"],
             P=d["P"],
             principal_px=tuple(d["principal_px"]),
             scale_px_per_m=d.get("scale_px_per_m"),
             focal_px=d.get("focal_px"),
             residuals_px=list(d["residuals_px"]),
-            residual_px=d["rms_px"],
+            residual_px=d["residual_px"],
             iterations=d["iterations"],
             converged=d["converged"],
         )

@@ -7,8 +7,8 @@ mod support;
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use nalgebra::{Isometry3, Point3, Translation3, Vector2, Vector3};
 use sketchpose_core::{
-    orient, pose_limb, solve, Camera, CameraModel, Chain, Goal, OrientOptions, Projection,
-    SolverOptions,
+    orient, pose_limb, solve, Camera, CameraModel, Chain, Goal, LimbProblem, OrientOptions,
+    Projection, SolverOptions,
 };
 use support::{default_actor, random_limb, Rng};
 
@@ -37,14 +37,14 @@ fn arm(c: &mut Criterion) {
     c.bench_function("arm onto a ray (pose_limb, shoulder to hand)", |b| {
         b.iter(|| {
             i = (i + 1) % goals.len();
-            black_box(pose_limb(
-                &s,
-                &start,
-                &chain,
-                &goals[i..=i],
-                &camera,
-                &options,
-            ))
+            black_box(pose_limb(&LimbProblem {
+                skeleton: &s,
+                start: &start,
+                chain: &chain,
+                goals: &goals[i..=i],
+                camera: &camera,
+                options: &options,
+            }))
         })
     });
 }

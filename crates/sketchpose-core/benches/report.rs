@@ -8,8 +8,8 @@ mod support;
 
 use nalgebra::{Isometry3, Point3, Translation3, Vector2, Vector3};
 use sketchpose_core::{
-    orient, pose_limb, solve, Camera, CameraModel, Chain, Goal, OrientOptions, Projection,
-    SolverOptions,
+    orient, pose_limb, solve, Camera, CameraModel, Chain, Goal, LimbProblem, OrientOptions,
+    Projection, SolverOptions,
 };
 use std::hint::black_box;
 use std::time::Instant;
@@ -55,10 +55,17 @@ fn main() {
                 joint: hand,
                 pixel: camera.project(&s.positions(&truth)[hand]),
             }];
-            iterations
-                .push(pose_limb(&s, &start, &chain, &goal, &camera, &options).iterations as f64);
+            let problem = LimbProblem {
+                skeleton: &s,
+                start: &start,
+                chain: &chain,
+                goals: &goal,
+                camera: &camera,
+                options: &options,
+            };
+            iterations.push(pose_limb(&problem).iterations as f64);
             time_us(2000, || {
-                black_box(pose_limb(&s, &start, &chain, &goal, &camera, &options));
+                black_box(pose_limb(&problem));
             })
         })
         .collect();

@@ -31,14 +31,15 @@ pub use crate::camera::{Camera, Projection, Ray};
 pub use crate::error::Error;
 pub use crate::ik::{
     pose_limb, pose_limb_ccd, pose_limb_closest_point, pose_limb_closest_point_jacobian,
-    pose_limb_fabrik, pose_limb_jacobian, Chain, Goal, LimbOutcome, SolverOptions,
+    pose_limb_fabrik, pose_limb_jacobian, Chain, Goal, LimbOutcome, LimbProblem, Method,
+    SolverOptions,
 };
 pub use crate::limits::{BallLimit, HingeLimit, JointLimit};
 pub use crate::math::{rotation_between, swing_twist};
 pub use crate::metrics::{physical_work, Work, GRAVITY};
 pub use crate::orient::{orient, CameraModel, OrientOptions, Orientation, MIN_ORIENT_MARKS};
-pub use crate::skeleton::{Joint, Pose, Segment, Skeleton};
+pub use crate::skeleton::{forward_tree, Joint, Pose, Segment, Skeleton};
 pub use crate::solutions::{best_combinations, enumerate_limb, fits_as_well, LimbSolution};
 pub use crate::solve::{
-    solve, solve_in_view, BodySolution, LimbResult, Mark, Method, Request, Response, Target,
+    solve, solve_in_view, BodySolution, LimbResult, Mark, Request, Response, Target,
 };

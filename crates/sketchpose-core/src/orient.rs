@@ -46,7 +46,7 @@ pub struct Orientation {
     /// Reprojection distance of each mark, pixels.
     pub residuals_px: Vec<f64>,
     /// Root mean square of `residuals_px`.
-    pub rms_px: f64,
+    pub residual_px: f64,
     pub iterations: usize,
     pub converged: bool,
 }
@@ -125,23 +125,23 @@ pub fn orient(
             .zip(pixels)
             .map(|(w, px)| (camera.project(&(pose * w)) - px).norm())
             .collect();
-        let rms_px = (residuals_px.iter().map(|r| r * r).sum::<f64>() / n as f64).sqrt();
+        let residual_px = (residuals_px.iter().map(|r| r * r).sum::<f64>() / n as f64).sqrt();
         let duplicate = out.iter().any(|o| {
             o.world_from_model.rotation.angle_to(&pose.rotation) < 1e-4
                 && (o.world_from_model.translation.vector - pose.translation.vector).norm() < 1e-6
         });
-        if !duplicate && rms_px.is_finite() {
+        if !duplicate && residual_px.is_finite() {
             out.push(Orientation {
                 world_from_model: pose,
                 camera,
                 residuals_px,
-                rms_px,
+                residual_px,
                 iterations,
                 converged,
             });
         }
     }
-    out.sort_by(|a, b| a.rms_px.total_cmp(&b.rms_px));
+    out.sort_by(|a, b| a.residual_px.total_cmp(&b.residual_px));
     Ok(out)
 }
 
@@ -423,7 +423,7 @@ mod tests {
             &OrientOptions::default(),
         )
         .unwrap();
-        assert!(found[0].rms_px < 1e-6);
+        assert!(found[0].residual_px < 1e-6);
         assert!(found
             .iter()
             .any(|o| o.world_from_model.rotation.angle_to(&truth.rotation) < 1e-6));

@@ -236,10 +236,7 @@ impl Skeleton {
     }
 
     fn parent_from_joint(&self, pose: &Pose, index: usize) -> Isometry3<f64> {
-        Isometry3::from_parts(
-            Translation3::from(self.joints[index].offset),
-            pose.local_rotations[index],
-        )
+        parent_from_joint(&self.joints[index].offset, &pose.local_rotations[index])
     }
 
     /// Joint positions in the world for `pose`.
@@ -258,6 +255,55 @@ impl Skeleton {
             .map(|(j, t)| t * Point3::from(j.segment.com_local))
             .collect()
     }
+}
+
+/// A joint's frame in its parent's: its offset, then its local rotation.
+fn parent_from_joint(offset: &Vector3<f64>, rotation: &UnitQuaternion<f64>) -> Isometry3<f64> {
+    Isometry3::from_parts(Translation3::from(*offset), *rotation)
+}
+
+/// `world_from_joint` of a bare joint tree, as a file describes one (no segments, no limits,
+/// any number of roots): joint `j` has `parents[j]` (parents first; a root's parent is the
+/// world), `offsets[j]` in its parent's frame and local rotation `rotations[j]`.
+///
+/// ```
+/// use nalgebra::{UnitQuaternion, Vector3};
+/// // Two joints: the root at (1, 0, 0) turned a quarter turn about Z, its child 2 m along
+/// // its own X, which the turn points along world Y.
+/// let turn = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2);
+/// let frames = sketchpose_core::forward_tree(
+///     &[None, Some(0)],
+///     &[Vector3::new(1.0, 0.0, 0.0), Vector3::new(2.0, 0.0, 0.0)],
+///     &[turn, UnitQuaternion::identity()],
+/// )?;
+/// assert!((frames[1].translation.vector - Vector3::new(1.0, 2.0, 0.0)).norm() < 1e-12);
+/// assert!(frames[1].rotation.angle_to(&turn) < 1e-12);
+/// # Ok::<(), sketchpose_core::Error>(())
+/// ```
+pub fn forward_tree(
+    parents: &[Option<usize>],
+    offsets: &[Vector3<f64>],
+    rotations: &[UnitQuaternion<f64>],
+) -> Result<Vec<Isometry3<f64>>, Error> {
+    let bad = |reason: String| Error::InvalidSkeleton { reason };
+    if offsets.len() != parents.len() || rotations.len() != parents.len() {
+        return Err(bad(format!(
+            "{} parents, {} offsets and {} rotations must be as many",
+            parents.len(),
+            offsets.len(),
+            rotations.len()
+        )));
+    }
+    let mut out: Vec<Isometry3<f64>> = Vec::with_capacity(parents.len());
+    for (j, parent) in parents.iter().enumerate() {
+        let world_from_parent = match *parent {
+            None => Isometry3::identity(),
+            Some(p) if p < j => out[p],
+            Some(_) => return Err(bad(format!("joint {j} comes before its parent"))),
+        };
+        out.push(world_from_parent * parent_from_joint(&offsets[j], &rotations[j]));
+    }
+    Ok(out)
 }
 
 #[cfg(test)]

@@ -2,8 +2,7 @@
 //! a search tree, enumerated depth first with the better branch first; distinct successful
 //! configurations are kept and ranked by physical work.
 
-use crate::camera::Camera;
-use crate::ik::{Chain, Goal, LimbOutcome, SolverOptions};
+use crate::ik::{Chain, LimbOutcome, LimbProblem};
 use crate::limits::JointLimit;
 use crate::metrics::{physical_work, Work};
 use crate::skeleton::{Pose, Skeleton};
@@ -26,43 +25,34 @@ pub struct LimbSolution {
 /// among those that fit the marks as well as the best ([`fits_as_well`]), then the rest.
 /// When none reaches the effector's ray, the single best attempt is returned (with
 /// `converged == false`).
-pub fn enumerate_limb(
-    skeleton: &Skeleton,
-    start: &Pose,
-    chain: &Chain,
-    goals: &[Goal],
-    camera: &Camera,
-    options: &SolverOptions,
-    count: usize,
-) -> Vec<LimbSolution> {
+pub fn enumerate_limb(problem: &LimbProblem<'_>, count: usize) -> Vec<LimbSolution> {
     enumerate_limb_after(
-        skeleton,
-        (start, &skeleton.forward(start)),
-        chain,
-        &skeleton.subtree(chain.joints[0]),
-        goals,
-        camera,
-        options,
+        problem,
+        &problem.skeleton.forward(problem.start),
+        &problem.skeleton.subtree(problem.chain.joints[0]),
         count,
         None,
     )
 }
 
 /// [`enumerate_limb`] given the start's frames, the joints the limb carries and, when
-/// already known, its first solve: the plain [`crate::pose_limb`] from `start` with its
+/// already known, its first solve: the plain [`crate::pose_limb`] from the start with its
 /// work and time.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn enumerate_limb_after(
-    skeleton: &Skeleton,
-    (start, start_frames): (&Pose, &[Isometry3<f64>]),
-    chain: &Chain,
+    problem: &LimbProblem<'_>,
+    start_frames: &[Isometry3<f64>],
     carried: &[usize],
-    goals: &[Goal],
-    camera: &Camera,
-    options: &SolverOptions,
     count: usize,
     mut first: Option<LimbSolution>,
 ) -> Vec<LimbSolution> {
+    let LimbProblem {
+        skeleton,
+        start,
+        chain,
+        goals,
+        camera,
+        options,
+    } = *problem;
     let cost = |outcome: &LimbOutcome| {
         limb_work(
             skeleton,
@@ -124,7 +114,12 @@ pub(crate) fn enumerate_limb_after(
                 let clock = Instant::now();
                 let from = &roots[root];
                 let outcome = crate::ik::search(
-                    skeleton, from, chain, goals, camera, options, &prefix, order,
+                    &LimbProblem {
+                        start: from,
+                        ..*problem
+                    },
+                    &prefix,
+                    order,
                 );
                 (outcome, clock.elapsed().as_secs_f64() * 1e6, None)
             },
@@ -139,14 +134,7 @@ pub(crate) fn enumerate_limb_after(
         let distinct = |s: &LimbSolution| joint_distance(&s.outcome, &outcome) > options.distinct;
         if outcome.converged {
             if found.iter().all(distinct) {
-                if let Some(mirror) = crate::ik::mirrored(
-                    skeleton,
-                    start,
-                    chain,
-                    goals,
-                    camera,
-                    &outcome.local_rotations,
-                ) {
+                if let Some(mirror) = crate::ik::mirrored(problem, &outcome.local_rotations) {
                     roots.push(mirror);
                     stack.push((Vec::new(), roots.len() - 1, None));
                 }

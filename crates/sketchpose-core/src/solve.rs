@@ -2,7 +2,7 @@
 //! every limb with its alternatives, and rank full-body combinations by work.
 
 use crate::error::Error;
-use crate::ik::{Chain, Goal, SolverOptions};
+use crate::ik::{Chain, Goal, LimbProblem, Method, SolverOptions};
 use crate::metrics::Work;
 use crate::orient::{orient, CameraModel, OrientOptions, Orientation};
 use crate::skeleton::{Pose, Skeleton};
@@ -15,24 +15,6 @@ use crate::solutions::{
 const WORSE_FIT_J: f64 = 1e9;
 use nalgebra::{Point3, Vector2, Vector3};
 use std::time::Instant;
-
-/// The posing method. The baselines of paper §5 (`docs/methods.md`) pose each limb with one
-/// solve and return no alternatives.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Method {
-    /// The paper's PoseChain / PoseChainTop.
-    PoseChain,
-    /// Damped least squares onto the ray ("blind" IK).
-    Jacobian,
-    /// Chaudhuri et al. 2004: the ray's point nearest the start effector, then CCD.
-    ClosestPoint,
-    /// The same point, then damped least squares.
-    ClosestPointJacobian,
-    /// Cyclic coordinate descent toward the ray.
-    Ccd,
-    /// FABRIK toward the ray's point nearest the start effector.
-    Fabrik,
-}
 
 /// A joint marked at a pixel.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -175,13 +157,16 @@ pub fn solve_in_view(
             target: task.target,
             solutions: if request.method == Method::PoseChain {
                 enumerate_limb_after(
-                    skeleton,
-                    (&start, &start_frames),
-                    &task.chain,
+                    &LimbProblem {
+                        skeleton,
+                        start: &start,
+                        chain: &task.chain,
+                        goals: &task.goals,
+                        camera: &orientation.camera,
+                        options: &request.solver,
+                    },
+                    &start_frames,
                     &task.carried,
-                    &task.goals,
-                    &orientation.camera,
-                    &request.solver,
                     count,
                     Some(first),
                 )
@@ -273,23 +258,26 @@ fn choose_orientation(
     limbs: &[LimbTask],
     candidates: &[Orientation],
 ) -> (usize, Vec<LimbSolution>) {
-    let best_rms = candidates[0].rms_px;
+    let best_rms = candidates[0].residual_px;
     let n = request.orient.len() as f64;
     let score = |o: &Orientation| {
         let firsts = first_solves(skeleton, request, limbs, o);
-        let error2 = o.rms_px.powi(2) * n
+        let error2 = o.residual_px.powi(2) * n
             + firsts
                 .iter()
                 .map(|l| l.outcome.error_px.powi(2))
                 .sum::<f64>();
-        let work: f64 = firsts.iter().map(|l| l.work.work_j).sum();
-        let upright = (o.world_from_model.rotation * Vector3::y()).y;
-        ((error2, work, upright), firsts)
+        let score = Score {
+            error2,
+            work: firsts.iter().map(|l| l.work.work_j).sum(),
+            upright: (o.world_from_model.rotation * Vector3::y()).y,
+        };
+        (score, firsts)
     };
     let mut plausible: Vec<_> = candidates
         .iter()
         .enumerate()
-        .filter(|(_, o)| o.rms_px <= best_rms * 1.5 + 1.0)
+        .filter(|(_, o)| o.residual_px <= best_rms * 1.5 + 1.0)
         .map(|(i, o)| {
             let (key, firsts) = score(o);
             (i, key, firsts)
@@ -298,18 +286,28 @@ fn choose_orientation(
     let close = |x: f64, y: f64, rel: f64, abs: f64| (x - y).abs() <= rel * x.max(y) + abs;
     let best = (0..plausible.len())
         .min_by(|&i, &j| {
-            let (a, b) = (plausible[i].1, plausible[j].1);
-            if !close(a.0, b.0, 0.01, 0.25) {
-                a.0.total_cmp(&b.0)
-            } else if !close(a.1, b.1, 0.01, 1e-6) {
-                a.1.total_cmp(&b.1)
+            let (a, b) = (&plausible[i].1, &plausible[j].1);
+            if !close(a.error2, b.error2, 0.01, 0.25) {
+                a.error2.total_cmp(&b.error2)
+            } else if !close(a.work, b.work, 0.01, 1e-6) {
+                a.work.total_cmp(&b.work)
             } else {
-                b.2.total_cmp(&a.2)
+                b.upright.total_cmp(&a.upright)
             }
         })
         .expect("the best-fitting candidate is plausible");
     let (index, _, firsts) = plausible.swap_remove(best);
     (index, firsts)
+}
+
+/// How well an orientation hypothesis lets the limbs reach their marks.
+struct Score {
+    /// Squared pixel error over the torso marks and the limbs' first solves.
+    error2: f64,
+    /// The first solves' work, joules.
+    work: f64,
+    /// The model's up axis along world +Y (1 is upright).
+    upright: f64,
 }
 
 /// Each limb posed once (by the request's method) from the rest pose placed by `o`, with
@@ -326,14 +324,14 @@ fn first_solves(
         .iter()
         .map(|task| {
             let clock = Instant::now();
-            let limb = request.method.pose_limb(
+            let limb = request.method.pose_limb(&LimbProblem {
                 skeleton,
-                &start,
-                &task.chain,
-                &task.goals,
-                &o.camera,
-                &request.solver,
-            );
+                start: &start,
+                chain: &task.chain,
+                goals: &task.goals,
+                camera: &o.camera,
+                options: &request.solver,
+            });
             let time_us = clock.elapsed().as_secs_f64() * 1e6;
             let work = limb_work(
                 skeleton,

@@ -6,7 +6,8 @@ mod support;
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
 use sketchpose_core::{
-    Camera, Chain, Goal, LimbOutcome, Method, Pose, Projection, Skeleton, SolverOptions,
+    Camera, Chain, Goal, LimbOutcome, LimbProblem, Method, Pose, Projection, Skeleton,
+    SolverOptions,
 };
 use support::{default_actor, random_limb, Rng};
 
@@ -44,16 +45,25 @@ struct Case {
 }
 
 impl Case {
+    fn problem<'a>(
+        &'a self,
+        skeleton: &'a Skeleton,
+        goals: &'a [Goal],
+        options: &'a SolverOptions,
+    ) -> LimbProblem<'a> {
+        LimbProblem {
+            skeleton,
+            start: &self.start,
+            chain: &self.chain,
+            goals,
+            camera: &self.camera,
+            options,
+        }
+    }
+
     /// The case posed by `method`: its outcome and the full pose it gives.
     fn solve(&self, s: &Skeleton, method: Method, options: &SolverOptions) -> (LimbOutcome, Pose) {
-        let out = method.pose_limb(
-            s,
-            &self.start,
-            &self.chain,
-            &[self.goal],
-            &self.camera,
-            options,
-        );
+        let out = method.pose_limb(&self.problem(s, &[self.goal], options));
         let pose = self
             .start
             .with_rotations(&self.chain.joints, &out.local_rotations);
@@ -243,10 +253,9 @@ fn error_traces_never_rise_and_end_at_the_solve() {
     for case in cases(&s, 5) {
         for method in Method::ALL {
             let goals = [case.goal];
-            let trace =
-                method.error_trace(&s, &case.start, &case.chain, &goals, &case.camera, &options);
-            let full =
-                method.pose_limb(&s, &case.start, &case.chain, &goals, &case.camera, &options);
+            let problem = case.problem(&s, &goals, &options);
+            let trace = method.error_trace(&problem);
+            let full = method.pose_limb(&problem);
             assert!(!trace.is_empty() || full.iterations == 0);
             if matches!(method, Method::PoseChain | Method::Jacobian | Method::Ccd) {
                 for w in trace.windows(2) {

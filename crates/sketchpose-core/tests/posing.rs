@@ -6,7 +6,7 @@ mod support;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector2, Vector3};
 use sketchpose_core::{
     enumerate_limb, fits_as_well, orient, physical_work, solve, Camera, CameraModel, Chain, Goal,
-    Mark, OrientOptions, Projection, Request, Skeleton, SolverOptions, Target,
+    LimbProblem, Mark, OrientOptions, Projection, Request, Skeleton, SolverOptions, Target,
 };
 use support::{default_actor, random_limb, Rng};
 
@@ -217,9 +217,15 @@ fn limbs_land_on_their_rays_inside_their_limits() {
                 });
             }
             // What a user gets: the first of the ranked alternatives.
-            let outcome = enumerate_limb(&s, &start, &chain, &goals, &camera, &options, 4)
-                .remove(0)
-                .outcome;
+            let problem = LimbProblem {
+                skeleton: &s,
+                start: &start,
+                chain: &chain,
+                goals: &goals,
+                camera: &camera,
+                options: &options,
+            };
+            let outcome = enumerate_limb(&problem, 4).remove(0).outcome;
             let mut posed = start.clone();
             for (&j, q) in chain.joints.iter().zip(&outcome.local_rotations) {
                 posed.local_rotations[j] = *q;
@@ -279,7 +285,17 @@ fn alternatives_are_distinct_sorted_by_work_and_their_work_is_recomputable() {
             joint: effector,
             pixel: camera.project(&tp[effector]),
         };
-        let found = enumerate_limb(&s, &start, &chain, &[goal], &camera, &options, 4);
+        let found = enumerate_limb(
+            &LimbProblem {
+                skeleton: &s,
+                start: &start,
+                chain: &chain,
+                goals: &[goal],
+                camera: &camera,
+                options: &options,
+            },
+            4,
+        );
         assert!(!found.is_empty());
         let start_frames = s.forward(&start);
         // Least work first among those fitting as well as the best, then the rest.
@@ -412,7 +428,7 @@ fn a_full_request_poses_every_limb_and_ranks_by_work() {
         );
         request.principal = Some(camera.principal + shift);
         let response = solve(&s, &request).unwrap();
-        assert!(response.orientation.rms_px < 0.5);
+        assert!(response.orientation.residual_px < 0.5);
         assert!(!response.solutions.is_empty());
         let best = response
             .solutions

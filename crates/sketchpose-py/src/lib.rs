@@ -3,6 +3,7 @@
 
 mod bench;
 mod errors;
+mod numerics;
 mod skeleton;
 mod solve;
 
@@ -15,6 +16,9 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve::solve, m)?)?;
     m.add_function(wrap_pyfunction!(bench::solve_chain, m)?)?;
     m.add_function(wrap_pyfunction!(bench::project_limits, m)?)?;
+    m.add_function(wrap_pyfunction!(numerics::limit_admits, m)?)?;
+    m.add_function(wrap_pyfunction!(numerics::rotation_between, m)?)?;
+    m.add_function(wrap_pyfunction!(numerics::forward_kinematics, m)?)?;
     errors::register(m)?;
     Ok(())
 }

@@ -2,7 +2,7 @@
 
 use crate::errors::{InvalidSkeletonError, PyCoreError};
 use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
-use numpy::ndarray::Array2;
+use numpy::ndarray::{Array2, ArrayView2};
 use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -29,20 +29,39 @@ pub(crate) fn vector3(v: Vec<f64>, what: &str) -> PyResult<Vector3<f64>> {
 
 /// A unit quaternion from `[x, y, z, w]`; must be finite and non-zero (it is normalised).
 pub(crate) fn quaternion(v: &[f64], what: &str) -> PyResult<UnitQuaternion<f64>> {
-    let [x, y, z, w] =
-        <[f64; 4]>::try_from(v).map_err(|_| bad(format!("{what} must be [x, y, z, w]")))?;
+    let xyzw = <[f64; 4]>::try_from(v).map_err(|_| bad(format!("{what} must be [x, y, z, w]")))?;
+    unit_quaternion(xyzw)
+        .ok_or_else(|| bad(format!("{what} must be a finite, non-zero quaternion")))
+}
+
+/// `[x, y, z, w]` normalised, or `None` when not finite or zero.
+fn unit_quaternion([x, y, z, w]: [f64; 4]) -> Option<UnitQuaternion<f64>> {
     let q = Quaternion::new(w, x, y, z);
-    if !q.coords.iter().all(|c| c.is_finite()) || q.norm() < 1e-9 {
-        return Err(bad(format!("{what} must be a finite, non-zero quaternion")));
-    }
-    Ok(UnitQuaternion::from_quaternion(q))
+    (q.coords.iter().all(|c| c.is_finite()) && q.norm() >= 1e-9)
+        .then(|| UnitQuaternion::from_quaternion(q))
+}
+
+/// Rows `(m, 4)` of `local_rotations`, `[x, y, z, w]`, as rotations (the caller checks the
+/// shape). A bad row's field is formatted only for its error: this runs on every call.
+pub(crate) fn rotation_rows(locals: ArrayView2<'_, f64>) -> PyResult<Vec<UnitQuaternion<f64>>> {
+    locals
+        .outer_iter()
+        .enumerate()
+        .map(|(i, r)| {
+            unit_quaternion([r[0], r[1], r[2], r[3]]).ok_or_else(|| {
+                bad(format!(
+                    "local_rotations[{i}] must be a finite, non-zero quaternion"
+                ))
+            })
+        })
+        .collect()
 }
 
 pub(crate) fn xyzw(q: &UnitQuaternion<f64>) -> [f64; 4] {
     [q.i, q.j, q.k, q.w]
 }
 
-fn unit(v: Vec<f64>, what: &str) -> PyResult<Unit<Vector3<f64>>> {
+pub(crate) fn unit(v: Vec<f64>, what: &str) -> PyResult<Unit<Vector3<f64>>> {
     Unit::try_new(vector3(v, what)?, 1e-12).ok_or_else(|| bad(format!("{what} must be non-zero")))
 }
 
@@ -50,7 +69,7 @@ fn pair(v: Vec<f64>, what: &str) -> PyResult<[f64; 2]> {
     <[f64; 2]>::try_from(v).map_err(|_| bad(format!("{what} must have 2 numbers")))
 }
 
-fn limit(d: &Bound<'_, PyDict>, name: &str) -> PyResult<core::JointLimit> {
+pub(crate) fn limit(d: &Bound<'_, PyDict>, name: &str) -> PyResult<core::JointLimit> {
     let get = |key: &str| -> PyResult<Bound<'_, PyAny>> {
         d.get_item(key)?
             .ok_or_else(|| bad(format!("{name}: limit needs '{key}'")))
@@ -205,11 +224,7 @@ impl PySkeleton {
                 locals.shape()
             )));
         }
-        let local_rotations = locals
-            .outer_iter()
-            .enumerate()
-            .map(|(i, r)| quaternion(&r.to_vec(), &format!("local_rotations[{i}]")))
-            .collect::<PyResult<Vec<_>>>()?;
+        let local_rotations = rotation_rows(locals)?;
         let rotation = match root_rotation {
             Some(r) => quaternion(&r.as_array().to_vec(), "root_rotation")?,
             None => UnitQuaternion::identity(),

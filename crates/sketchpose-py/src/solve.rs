@@ -6,6 +6,7 @@ use crate::skeleton::{positions_array, rotations_array, xyzw, PySkeleton};
 use nalgebra::Vector2;
 use numpy::ndarray::Array2;
 use numpy::{PyArray1, PyArray2};
+use pyo3::exceptions::PyTypeError;
 use pyo3::intern;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -33,7 +34,7 @@ fn orientation<'py>(py: Python<'py>, o: &core::Orientation) -> PyResult<Bound<'p
     };
     let p = o.camera.matrix();
     let rows = PyArray2::from_owned_array(py, Array2::from_shape_fn((3, 4), |(r, c)| p[(r, c)]));
-    d.set_item(intern!(py, "model"), model)?;
+    d.set_item(intern!(py, "camera_model"), model)?;
     d.set_item(intrinsic.0, intrinsic.1)?;
     d.set_item(
         intern!(py, "principal_px"),
@@ -48,7 +49,7 @@ fn orientation<'py>(py: Python<'py>, o: &core::Orientation) -> PyResult<Bound<'p
         PyArray1::from_slice(py, t.as_slice()),
     )?;
     d.set_item(intern!(py, "residuals_px"), o.residuals_px.clone())?;
-    d.set_item(intern!(py, "rms_px"), o.rms_px)?;
+    d.set_item(intern!(py, "residual_px"), o.residual_px)?;
     d.set_item(intern!(py, "iterations"), o.iterations)?;
     d.set_item(intern!(py, "converged"), o.converged)?;
     Ok(d)
@@ -70,33 +71,107 @@ fn limb_solution<'py>(py: Python<'py>, s: &core::LimbSolution) -> PyResult<Bound
     Ok(d)
 }
 
+/// The keyword arguments of [`solve`] (typed in `_native.pyi`), defaults filled in.
+struct SolveArgs {
+    image_size: (f64, f64),
+    orient: Vec<MarkTuple>,
+    targets: Vec<TargetTuple>,
+    camera: String,
+    focal_px: Option<f64>,
+    principal_px: Option<(f64, f64)>,
+    solutions: usize,
+    method: String,
+    max_iterations: usize,
+    tolerance: f64,
+    view: usize,
+}
+
+const SOLVE_KEYWORDS: [&str; 11] = [
+    "image_size",
+    "orient",
+    "targets",
+    "camera",
+    "focal_px",
+    "principal_px",
+    "solutions",
+    "method",
+    "max_iterations",
+    "tolerance",
+    "view",
+];
+
+impl SolveArgs {
+    /// Reads `kwargs` as Python would bind keyword-only parameters: an unknown or missing
+    /// one is a `TypeError`.
+    fn from_kwargs(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let Some(kwargs) = kwargs else {
+            return Err(PyTypeError::new_err(
+                "solve() missing required keyword arguments 'image_size' and 'orient'",
+            ));
+        };
+        for key in kwargs.keys() {
+            let key: String = key.extract()?;
+            if !SOLVE_KEYWORDS.contains(&key.as_str()) {
+                return Err(PyTypeError::new_err(format!(
+                    "solve() got an unexpected keyword argument '{key}'"
+                )));
+            }
+        }
+        fn get<'py, T: FromPyObject<'py>>(
+            kwargs: &Bound<'py, PyDict>,
+            key: &str,
+            default: Option<T>,
+        ) -> PyResult<T> {
+            match (kwargs.get_item(key)?, default) {
+                (Some(value), _) => value.extract(),
+                (None, Some(default)) => Ok(default),
+                (None, None) => Err(PyTypeError::new_err(format!(
+                    "solve() missing required keyword argument '{key}'"
+                ))),
+            }
+        }
+        Ok(Self {
+            image_size: get(kwargs, "image_size", None)?,
+            orient: get(kwargs, "orient", None)?,
+            targets: get(kwargs, "targets", Some(Vec::new()))?,
+            camera: get(kwargs, "camera", Some("weak-perspective".into()))?,
+            focal_px: get(kwargs, "focal_px", Some(None))?,
+            principal_px: get(kwargs, "principal_px", Some(None))?,
+            solutions: get(kwargs, "solutions", Some(4))?,
+            method: get(kwargs, "method", Some("posechain".into()))?,
+            max_iterations: get(kwargs, "max_iterations", Some(100))?,
+            tolerance: get(kwargs, "tolerance", Some(1e-3))?,
+            view: get(kwargs, "view", Some(0))?,
+        })
+    }
+}
+
 /// Orients the actor, poses every target's limb and ranks the full-body solutions.
 ///
 /// Marks are `(joint_index, x, y)` in image pixels; targets are
 /// `(joint_index, x, y, [via marks])`. `view` picks the orientation (`core::solve_in_view`).
+/// The keywords are read by [`SolveArgs`] (one struct rather than thirteen parameters).
 #[pyfunction]
-#[pyo3(signature = (
-    skeleton, *, image_size, orient, targets = Vec::new(), camera = "weak-perspective",
-    focal_px = None, principal_px = None, solutions = 4, method = "posechain",
-    max_iterations = 100, tolerance = 1e-3, view = 0,
-))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (skeleton, **request))]
 pub(crate) fn solve<'py>(
     py: Python<'py>,
     skeleton: &PySkeleton,
-    image_size: (f64, f64),
-    orient: Vec<MarkTuple>,
-    targets: Vec<TargetTuple>,
-    camera: &str,
-    focal_px: Option<f64>,
-    principal_px: Option<(f64, f64)>,
-    solutions: usize,
-    method: &str,
-    max_iterations: usize,
-    tolerance: f64,
-    view: usize,
+    request: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let camera = match (camera, focal_px) {
+    let SolveArgs {
+        image_size,
+        orient,
+        targets,
+        camera,
+        focal_px,
+        principal_px,
+        solutions,
+        method,
+        max_iterations,
+        tolerance,
+        view,
+    } = SolveArgs::from_kwargs(request)?;
+    let camera = match (camera.as_str(), focal_px) {
         ("weak-perspective", _) => core::CameraModel::WeakPerspective,
         ("perspective", Some(focal_px)) => core::CameraModel::Perspective { focal_px },
         ("perspective", None) => {
@@ -114,7 +189,7 @@ pub(crate) fn solve<'py>(
             ))
         }
     };
-    let method = method_named(method)?;
+    let method = method_named(&method)?;
     if !(tolerance.is_finite() && tolerance > 0.0) {
         return Err(input_error(
             "tolerance",

@@ -6,13 +6,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 
 from .. import _native
 from ..api import Actor
+
+if TYPE_CHECKING:
+    from .._native import _ChainProblem
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -53,8 +56,8 @@ class Experiment:
         """Joints in the chain, the effector included."""
         return len(self.chain) + 1
 
-    def native_args(self) -> dict[str, Any]:
-        """Keyword arguments of ``_native.solve_chain`` for this experiment."""
+    def problem(self, *, max_iterations: int, tolerance: float) -> _ChainProblem:
+        """This experiment as the problem ``_native.solve_chain`` poses."""
         return {
             "chain": self.chain,
             "effector": self.effector,
@@ -65,6 +68,8 @@ class Experiment:
             "intrinsic": self.intrinsic,
             "principal_px": PRINCIPAL_PX,
             "pixel": self.pixel,
+            "max_iterations": max_iterations,
+            "tolerance": tolerance,
         }
 
 

@@ -40,8 +40,9 @@ OUTPUTS = (
 )
 
 
-def _solve(actor: Actor, method: str, e: Experiment, **kw: Any) -> dict[str, Any]:
-    return _native.solve_chain(actor.skeleton, method=method, tolerance=TOLERANCE, **e.native_args(), **kw)
+def _solve(actor: Actor, method: str, e: Experiment, max_iterations: int, **kw: Any) -> dict[str, Any]:
+    problem = e.problem(max_iterations=max_iterations, tolerance=TOLERANCE)
+    return _native.solve_chain(actor.skeleton, problem, method=method, **kw)
 
 
 def run_experiments(

@@ -26,7 +26,7 @@ import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from tqdm import tqdm
@@ -37,6 +37,9 @@ from ..atomic import write_atomic, write_json_atomic
 from ..request import METHODS
 from .experiments import Experiment, make_experiments, qmul, rotate
 from .paper import MAX_ITERATIONS, TOLERANCE
+
+if TYPE_CHECKING:
+    from .._native import _ChainProblem
 
 PEERS = ("ikpy", "pybullet", "blender")
 PEER_MODULES = {"ikpy": "ikpy", "pybullet": "pybullet", "blender": "bpy"}
@@ -305,6 +308,25 @@ def _timed(solve: Callable[[], Any], repeats: int = 3) -> tuple[Any, float]:
     return out, float(np.median(times))
 
 
+def _ours(actor: Actor, problem: _ChainProblem, method: str, repeats: int = 3) -> dict[str, Any]:
+    """One of our methods on one task: the solve's time inside Rust (median of ``repeats``)
+    and, as the libraries are timed, the Python call that makes one solve (median of
+    ``repeats`` calls); the binding's overhead is a call's time less its solve's."""
+    r = _native.solve_chain(actor.skeleton, problem, method=method, repeats=repeats)
+    calls, overheads = [], []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        one = _native.solve_chain(actor.skeleton, problem, method=method)
+        calls.append((time.perf_counter() - t) * 1e6)
+        overheads.append(calls[-1] - one["time_us"])
+    return {
+        "converged": r["converged"],
+        "time_us": r["time_us"],
+        "call_us": float(np.median(calls)),
+        "overhead_us": float(np.median(overheads)),
+    }
+
+
 def run_peers(
     out: Path,
     experiments: int = 100,
@@ -340,13 +362,9 @@ def run_peers(
     with tempfile.TemporaryDirectory() as tmp:
         for e in tqdm(arm, desc="bench peers", unit="task", disable=not progress):
             task = ArmTask(actor, e)
+            problem = e.problem(max_iterations=MAX_ITERATIONS, tolerance=TOLERANCE)
             for m in METHODS:
-                kw = e.native_args()
-                call = lambda m=m, kw=kw: _native.solve_chain(  # noqa: E731
-                    actor.skeleton, method=m, tolerance=TOLERANCE, repeats=3, **kw
-                )
-                r, wall = _timed(call, 1)
-                results[m].append({"converged": r["converged"], "time_us": r["time_us"], "call_us": wall})
+                results[m].append(_ours(actor, problem, m))
             solvers: dict[str, Callable[[], np.ndarray]] = {}
             if "ikpy" in available:
                 solvers["ikpy"] = _ikpy_solver(task)
@@ -375,6 +393,11 @@ def run_peers(
                 "time_us_median": float(np.median([r["time_us"] for r in rs])),
                 "time_us_p95": float(np.percentile([r["time_us"] for r in rs], 95)),
                 "call_us_median": float(np.median([r["call_us"] for r in rs])),
+                **(
+                    {"overhead_us_median": float(np.median([r["overhead_us"] for r in rs]))}
+                    if n in METHODS
+                    else {}
+                ),
             }
             for n, rs in results.items()
         },
@@ -393,20 +416,24 @@ def peers_report(summary: dict[str, Any]) -> str:
         f"{summary['tasks']} arm tasks of `bench paper` (seed {summary['seed']}). The libraries are given "
         "the ray's point nearest the effector at the start (they solve to points, not rays); success is the "
         f"effector within {TOLERANCE:g} x the arm's length of the ray, as for every method. sketchpose's "
-        "times: inside Rust (median of 3) and the whole Python call; the libraries': their Python call "
+        "times: inside Rust (median of 3 solves) and the whole Python call making one solve (median of 3 "
+        "calls), and the binding's overhead (a call less its solve); the libraries': their Python call "
         f"(median of 3). pybullet-tuned: jointDamping {PYBULLET_DAMPING}, {MAX_ITERATIONS} "
         "iterations, the angles clamped to the limits afterwards. blender: Blender's IK constraint "
         f"(its standard solver, {MAX_ITERATIONS} iterations) on a two-bone armature, the elbow locked to "
         "its hinge within its range, the shoulder's twist limited and its swing free; a solve is setting the "
         "target empty, one depsgraph update and reading the posed bones back.",
         "",
-        "| method | success | time per solve, median / p95 (µs) | Python call, median (µs) |",
-        "|---|---|---|---|",
+        "| method | success | time per solve, median / p95 (µs) | Python call, median (µs) "
+        "| binding overhead, median (µs) |",
+        "|---|---|---|---|---|",
     ]
     for n, s in summary["methods"].items():
+        overhead = s.get("overhead_us_median")
         lines.append(
             f"| `{n}` | {100 * s['success_rate']:.1f} % | {s['time_us_median']:.1f} / "
-            f"{s['time_us_p95']:.1f} | {s['call_us_median']:.1f} |"
+            f"{s['time_us_p95']:.1f} | {s['call_us_median']:.1f} | "
+            f"{'-' if overhead is None else f'{overhead:.1f}'} |"
         )
     if summary["skipped"]:
         lines += ["", f"Not installed, skipped: {', '.join(summary['skipped'])}."]

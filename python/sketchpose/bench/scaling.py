@@ -18,6 +18,7 @@ from ..atomic import write_atomic, write_json_atomic
 from ..request import METHODS
 from . import plots
 from .experiments import PRINCIPAL_PX, project, random_pose
+from .paper import MAX_ITERATIONS, TOLERANCE
 
 LENGTHS = (2, 3, 4, 6, 8, 10, 12, 15, 20, 25, 30)
 """Rotating joints per chain."""
@@ -99,16 +100,20 @@ def run_scaling(
                 per[m].append(
                     _native.solve_chain(
                         actor.skeleton,
+                        {
+                            "chain": chain,
+                            "effector": effector,
+                            "local_rotations": start,
+                            "root_rotation": placement[0],
+                            "root_translation": placement[1],
+                            "camera": "weak-perspective",
+                            "intrinsic": SCALE_PX_PER_M,
+                            "principal_px": PRINCIPAL_PX,
+                            "pixel": pixel,
+                            "max_iterations": MAX_ITERATIONS,
+                            "tolerance": TOLERANCE,
+                        },
                         method=m,
-                        chain=chain,
-                        effector=effector,
-                        local_rotations=start,
-                        root_rotation=placement[0],
-                        root_translation=placement[1],
-                        camera="weak-perspective",
-                        intrinsic=SCALE_PX_PER_M,
-                        principal_px=PRINCIPAL_PX,
-                        pixel=pixel,
                         repeats=5,
                     )
                 )

@@ -120,32 +120,6 @@ def _axes(rig: Rig, roles: Mapping[int, str], rest: FloatArray) -> Rotation:
     return Rotation.from_matrix(np.vstack([x, y, np.cross(x, y)]))
 
 
-def _rotation_between(a: FloatArray, b: FloatArray) -> Rotation:
-    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
-    axis = np.cross(a, b)
-    s, c = np.linalg.norm(axis), float(a @ b)
-    if s < 1e-12:
-        if c > 0:
-            return Rotation.identity()
-        perp = np.cross(a, [1.0, 0, 0] if abs(a[0]) < 0.9 else [0, 1.0, 0])
-        return Rotation.from_rotvec(math.pi * perp / np.linalg.norm(perp))
-    return Rotation.from_rotvec(axis / s * math.atan2(s, c))
-
-
-def _in_cone(limit: Mapping, direction: FloatArray) -> bool:
-    """Whether a direction lies in a ball limit's cone (the chart test of ``limits.rs``)."""
-    axis, ref = np.asarray(limit["axis"]), np.asarray(limit["ref"])
-    d = direction / np.linalg.norm(direction)
-    angle = math.acos(max(-1.0, min(1.0, float(d @ axis))))
-    side = d - axis * (d @ axis)
-    if np.linalg.norm(side) < 1e-12:
-        return True
-    side /= np.linalg.norm(side)
-    x, y = angle * float(side @ ref), angle * float(side @ np.cross(axis, ref))
-    a, b = limit["swing"]
-    return (x / a) ** 2 + (y / b) ** 2 <= 1.0 + 1e-9
-
-
 def _mapped_limit(limit: Mapping, frame: Rotation, share: int) -> dict:
     kind = limit["type"]
     if kind in ("free", "fixed"):
@@ -243,11 +217,17 @@ def rig_actor_joints(
         d = defaults[_DEFAULT_BY_ROLE[role]]
         world_from_joint = Rotation.from_quat(world_q[i])
         bone_world = world_from_joint.apply(bones[i])
+        # The default joint's frame is the world's (rest rotations are the identity), so
+        # the turn from its bone to the rig's is the delta its limit is asked about.
+        default_bone = default_bones[d["name"]]
+        turn = _native.rotation_between(default_bone, bone_world)
         align = Rotation.identity()
         if role not in _BODY_FIXED and not (
-            role in _BODY_IF_FEASIBLE and d["limit"]["type"] == "ball" and _in_cone(d["limit"], bone_world)
+            role in _BODY_IF_FEASIBLE
+            and d["limit"]["type"] == "ball"
+            and _native.limit_admits(d["limit"], turn, default_bone)
         ):
-            align = _rotation_between(default_bones[d["name"]], bone_world)
+            align = Rotation.from_quat(turn)
         frame = world_from_joint.inv() * align
         k = share[role] if role in SHARED_ROLES else 1
         joints[i]["limit"] = _mapped_limit(d["limit"], frame, k)

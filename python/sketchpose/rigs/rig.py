@@ -8,6 +8,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from .. import _native
+
 FloatArray = npt.NDArray[np.float64]
 
 
@@ -38,21 +40,13 @@ class Rig:
 
     def rest_positions(self) -> FloatArray:
         """Rest positions in the file's frame (file units), with the tips appended."""
-        from scipy.spatial.transform import Rotation
-
-        n = len(self)
-        world_rot = [Rotation.identity()] * n
-        pos = np.zeros((n, 3))
-        tips = []
-        for j in range(n):
-            p = self.parents[j]
-            if p is None:
-                pos[j] = self.offsets[j]
-                world_rot[j] = Rotation.from_quat(self.rest_rotations[j])
-            else:
-                pos[j] = pos[p] + world_rot[p].apply(self.offsets[j])
-                world_rot[j] = world_rot[p] * Rotation.from_quat(self.rest_rotations[j])
-            tip = self.tips[j]
-            if tip is not None:
-                tips.append(pos[j] + world_rot[j].apply(tip))
-        return np.vstack([pos, *tips]) if tips else pos
+        # Each tip is one more joint, a child of its joint, at rest.
+        tips = [(j, t) for j, t in enumerate(self.tips) if t is not None]
+        parents = [*self.parents, *(j for j, _ in tips)]
+        offsets = np.vstack([self.offsets, *(t for _, t in tips)]) if tips else self.offsets
+        identity = np.tile([0.0, 0.0, 0.0, 1.0], (len(tips), 1))
+        rotations = np.vstack([self.rest_rotations, identity])
+        positions, _ = _native.forward_kinematics(
+            parents, np.asarray(offsets, dtype=np.float64), np.asarray(rotations, dtype=np.float64)
+        )
+        return positions

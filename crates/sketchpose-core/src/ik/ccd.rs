@@ -8,58 +8,23 @@
 //! about its axis; then the rotation is projected onto the joint's limits. Unlike
 //! PoseChain, no turn is undone and no sub-chain is revisited within the sweep.
 
-use super::chain::{Chain, Goal};
 use super::circle::nearest_angles;
 use super::linkage::{effector_ray, iterate, Aim, Linkage};
-use super::posechain::LimbOutcome;
-use super::SolverOptions;
-use crate::camera::{Camera, Ray};
+use super::{LimbOutcome, LimbProblem};
+use crate::camera::Ray;
 use crate::limits::JointLimit;
 use crate::math::rotation_between;
-use crate::skeleton::{Pose, Skeleton};
 use nalgebra::{Point3, Unit, UnitQuaternion, Vector3};
 
-/// CCD of `chain` toward the effector's ray.
-pub fn pose_limb_ccd(
-    skeleton: &Skeleton,
-    start: &Pose,
-    chain: &Chain,
-    goals: &[Goal],
-    camera: &Camera,
-    options: &SolverOptions,
-) -> LimbOutcome {
-    let ray = effector_ray(chain, goals, camera);
-    ccd_to(
-        skeleton,
-        start,
-        chain,
-        goals,
-        camera,
-        options,
-        Aim::Ray(ray),
-    )
+/// CCD of the problem's chain toward the effector's ray.
+pub fn pose_limb_ccd(problem: &LimbProblem<'_>) -> LimbOutcome {
+    ccd_to(problem, Aim::Ray(effector_ray(problem)))
 }
 
-/// CCD of `chain` toward `aim`; success is judged against the effector's ray.
-pub(crate) fn ccd_to(
-    skeleton: &Skeleton,
-    start: &Pose,
-    chain: &Chain,
-    goals: &[Goal],
-    camera: &Camera,
-    options: &SolverOptions,
-    aim: Aim,
-) -> LimbOutcome {
-    let ray = effector_ray(chain, goals, camera);
-    let linkage = Linkage::new(skeleton, start, chain);
+/// CCD of the problem's chain toward `aim`; success is judged against the effector's ray.
+pub(crate) fn ccd_to(problem: &LimbProblem<'_>, aim: Aim) -> LimbOutcome {
     iterate(
-        linkage,
-        skeleton,
-        chain,
-        goals,
-        camera,
-        &ray,
-        options,
+        problem,
         |e| aim.residual(e).norm_squared(),
         |l| {
             sweep(l, |l, k, e| match &aim {

@@ -4,65 +4,21 @@
 //! ray, like every other method. One iteration is one iteration of the point IK.
 
 use super::ccd::ccd_to;
-use super::chain::{Chain, Goal};
 use super::jacobian::solve_to;
-use super::linkage::{effector_ray, Aim, Linkage};
-use super::posechain::LimbOutcome;
-use super::SolverOptions;
-use crate::camera::Camera;
-use crate::skeleton::{Pose, Skeleton};
-use nalgebra::Point3;
+use super::linkage::{effector_ray, start_effector, Aim};
+use super::{LimbOutcome, LimbProblem};
 
-/// The ray's point nearest the effector in `start`.
-fn closest_point(
-    skeleton: &Skeleton,
-    start: &Pose,
-    chain: &Chain,
-    goals: &[Goal],
-    camera: &Camera,
-) -> Point3<f64> {
-    let effector = Linkage::new(skeleton, start, chain).effector();
-    effector_ray(chain, goals, camera).closest_point(&effector)
+/// The ray's point nearest the effector in the start pose.
+fn closest_point(problem: &LimbProblem<'_>) -> Aim {
+    Aim::Point(effector_ray(problem).closest_point(&start_effector(problem)))
 }
 
 /// Closest point, then CCD to it.
-pub fn pose_limb_closest_point(
-    skeleton: &Skeleton,
-    start: &Pose,
-    chain: &Chain,
-    goals: &[Goal],
-    camera: &Camera,
-    options: &SolverOptions,
-) -> LimbOutcome {
-    let target = closest_point(skeleton, start, chain, goals, camera);
-    ccd_to(
-        skeleton,
-        start,
-        chain,
-        goals,
-        camera,
-        options,
-        Aim::Point(target),
-    )
+pub fn pose_limb_closest_point(problem: &LimbProblem<'_>) -> LimbOutcome {
+    ccd_to(problem, closest_point(problem))
 }
 
 /// Closest point, then damped least squares to it.
-pub fn pose_limb_closest_point_jacobian(
-    skeleton: &Skeleton,
-    start: &Pose,
-    chain: &Chain,
-    goals: &[Goal],
-    camera: &Camera,
-    options: &SolverOptions,
-) -> LimbOutcome {
-    let target = closest_point(skeleton, start, chain, goals, camera);
-    solve_to(
-        skeleton,
-        start,
-        chain,
-        goals,
-        camera,
-        options,
-        Aim::Point(target),
-    )
+pub fn pose_limb_closest_point_jacobian(problem: &LimbProblem<'_>) -> LimbOutcome {
+    solve_to(problem, closest_point(problem))
 }

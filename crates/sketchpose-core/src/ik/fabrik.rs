@@ -7,37 +7,18 @@
 //! child's new position, projected onto its limits. The fit keeps bone lengths exact and
 //! the pose inside the limits, which FABRIK's positions alone would not.
 
-use super::chain::{Chain, Goal};
-use super::linkage::{effector_ray, iterate, Linkage};
-use super::posechain::LimbOutcome;
-use super::SolverOptions;
-use crate::camera::Camera;
+use super::linkage::{effector_ray, iterate, start_effector};
+use super::{LimbOutcome, LimbProblem};
 use crate::limits::JointLimit;
 use crate::math::rotation_between;
-use crate::skeleton::{Pose, Skeleton};
 use nalgebra::{Point3, Unit, UnitQuaternion, Vector3};
 
-/// FABRIK of `chain` toward the ray's point nearest its effector at the start.
-pub fn pose_limb_fabrik(
-    skeleton: &Skeleton,
-    start: &Pose,
-    chain: &Chain,
-    goals: &[Goal],
-    camera: &Camera,
-    options: &SolverOptions,
-) -> LimbOutcome {
-    let ray = effector_ray(chain, goals, camera);
-    let linkage = Linkage::new(skeleton, start, chain);
-    let target = ray.closest_point(&linkage.effector());
-    let mut q: Vec<Point3<f64>> = Vec::with_capacity(linkage.len() + 1);
+/// FABRIK of the problem's chain toward the ray's point nearest its effector at the start.
+pub fn pose_limb_fabrik(problem: &LimbProblem<'_>) -> LimbOutcome {
+    let target = effector_ray(problem).closest_point(&start_effector(problem));
+    let mut q: Vec<Point3<f64>> = Vec::with_capacity(problem.chain.joints.len() + 1);
     iterate(
-        linkage,
-        skeleton,
-        chain,
-        goals,
-        camera,
-        &ray,
-        options,
+        problem,
         |e| (e - target).norm_squared(),
         |l| {
             let m = l.len();

@@ -9,13 +9,9 @@
 //! rest length) and `r` clamped to `MAX_STEP * L`, applied to every joint from the same
 //! configuration and projected onto the limits.
 
-use super::chain::{Chain, Goal};
-use super::linkage::{effector_ray, iterate, Aim, Linkage};
-use super::posechain::LimbOutcome;
-use super::SolverOptions;
-use crate::camera::Camera;
+use super::linkage::{effector_ray, iterate, Aim};
+use super::{LimbOutcome, LimbProblem};
 use crate::limits::JointLimit;
-use crate::skeleton::{Pose, Skeleton};
 use nalgebra::{Matrix3, Point3, UnitQuaternion, Vector3};
 
 /// Damping factor, as a fraction of the chain's length.
@@ -23,93 +19,69 @@ const DAMPING: f64 = 0.1;
 /// The largest residual one step aims to remove, as a fraction of the chain's length.
 const MAX_STEP: f64 = 0.2;
 
-/// Damped-least-squares IK of `chain` onto the effector's ray.
-pub fn pose_limb_jacobian(
-    skeleton: &Skeleton,
-    start: &Pose,
-    chain: &Chain,
-    goals: &[Goal],
-    camera: &Camera,
-    options: &SolverOptions,
-) -> LimbOutcome {
-    let ray = effector_ray(chain, goals, camera);
-    solve_to(
-        skeleton,
-        start,
-        chain,
-        goals,
-        camera,
-        options,
-        Aim::Ray(ray),
-    )
+/// Damped-least-squares IK of the problem's chain onto the effector's ray.
+pub fn pose_limb_jacobian(problem: &LimbProblem<'_>) -> LimbOutcome {
+    solve_to(problem, Aim::Ray(effector_ray(problem)))
+}
+
+/// One column of the Jacobian: a turn of `joint` about the world `axis`.
+struct Column {
+    joint: usize,
+    axis: Vector3<f64>,
+    /// The residual's derivative along the turn's angle.
+    d_residual: Vector3<f64>,
 }
 
 /// Damped least squares toward `aim`; success is still judged against the effector's ray.
-pub(crate) fn solve_to(
-    skeleton: &Skeleton,
-    start: &Pose,
-    chain: &Chain,
-    goals: &[Goal],
-    camera: &Camera,
-    options: &SolverOptions,
-    aim: Aim,
-) -> LimbOutcome {
-    let ray = effector_ray(chain, goals, camera);
-    let length = chain.length(skeleton);
+pub(crate) fn solve_to(problem: &LimbProblem<'_>, aim: Aim) -> LimbOutcome {
+    let length = problem.chain.length(problem.skeleton);
     let lambda2 = (DAMPING * length).powi(2);
     let max_step = MAX_STEP * length;
-    let linkage = Linkage::new(skeleton, start, chain);
     let objective = move |e: &Point3<f64>| aim.residual(e).norm_squared();
-    let mut columns: Vec<(usize, Vector3<f64>, Vector3<f64>)> = Vec::new();
-    iterate(
-        linkage,
-        skeleton,
-        chain,
-        goals,
-        camera,
-        &ray,
-        options,
-        objective,
-        |l| {
-            let e = l.effector();
-            // (joint, world axis, d residual / d angle)
-            columns.clear();
-            for k in 0..l.len() {
-                let lever = e - l.p[k];
-                let mut push =
-                    |axis: Vector3<f64>| columns.push((k, axis, aim.along(axis.cross(&lever))));
-                match l.limits[k] {
-                    JointLimit::Fixed => {}
-                    JointLimit::Hinge(h) => push(l.hinge_axis(k, &h.axis).into_inner()),
-                    JointLimit::Free | JointLimit::Ball(_) => {
-                        for axis in [Vector3::x(), Vector3::y(), Vector3::z()] {
-                            push(axis);
-                        }
+    let mut columns: Vec<Column> = Vec::new();
+    iterate(problem, objective, |l| {
+        let e = l.effector();
+        columns.clear();
+        for k in 0..l.len() {
+            let lever = e - l.p[k];
+            let mut push = |axis: Vector3<f64>| {
+                columns.push(Column {
+                    joint: k,
+                    axis,
+                    d_residual: aim.along(axis.cross(&lever)),
+                })
+            };
+            match l.limits[k] {
+                JointLimit::Fixed => {}
+                JointLimit::Hinge(h) => push(l.hinge_axis(k, &h.axis).into_inner()),
+                JointLimit::Free | JointLimit::Ball(_) => {
+                    for axis in [Vector3::x(), Vector3::y(), Vector3::z()] {
+                        push(axis);
                     }
                 }
             }
-            let mut r = aim.residual(&e);
-            if r.norm() > max_step {
-                r *= max_step / r.norm();
-            }
-            let jjt = columns
-                .iter()
-                .fold(Matrix3::identity() * lambda2, |acc, c| {
-                    acc + c.2 * c.2.transpose()
-                });
-            let Some(y) = jjt.lu().solve(&(-r)) else {
-                return;
-            };
-            let mut turns = vec![Vector3::zeros(); l.len()];
-            for (k, axis, d) in &columns {
-                turns[*k] += axis * d.dot(&y);
-            }
-            // Every joint turns from the same configuration: `turn` reads the parents'
-            // world rotations, which only `forward_from` updates.
-            for (k, t) in turns.iter().enumerate() {
-                l.turn(k, &UnitQuaternion::from_scaled_axis(*t));
-            }
-            l.forward_from(0);
-        },
-    )
+        }
+        let mut r = aim.residual(&e);
+        if r.norm() > max_step {
+            r *= max_step / r.norm();
+        }
+        let jjt = columns
+            .iter()
+            .fold(Matrix3::identity() * lambda2, |acc, c| {
+                acc + c.d_residual * c.d_residual.transpose()
+            });
+        let Some(y) = jjt.lu().solve(&(-r)) else {
+            return;
+        };
+        let mut turns = vec![Vector3::zeros(); l.len()];
+        for c in &columns {
+            turns[c.joint] += c.axis * c.d_residual.dot(&y);
+        }
+        // Every joint turns from the same configuration: `turn` reads the parents'
+        // world rotations, which only `forward_from` updates.
+        for (k, t) in turns.iter().enumerate() {
+            l.turn(k, &UnitQuaternion::from_scaled_axis(*t));
+        }
+        l.forward_from(0);
+    })
 }

@@ -2,10 +2,9 @@
 //! positions they give; for the baselines, the limit projection after every update and their
 //! common stopping rule.
 
-use super::chain::{Chain, Goal};
-use super::posechain::LimbOutcome;
-use super::SolverOptions;
-use crate::camera::{Camera, Ray};
+use super::chain::Chain;
+use super::{LimbOutcome, LimbProblem};
+use crate::camera::Ray;
 use crate::limits::{Bounds, JointLimit};
 use crate::skeleton::{Pose, Skeleton};
 use nalgebra::{Isometry3, Point3, Unit, UnitQuaternion, Vector3};
@@ -133,21 +132,24 @@ impl<'a> Linkage<'a> {
     }
 }
 
-/// Runs `step` until the effector is within the success threshold of `ray`, an iteration
-/// lowers `objective` (squared metres, of the effector) by less than [`STALL`], or the
-/// iteration cap; returns the best configuration visited.
-#[allow(clippy::too_many_arguments)]
+/// Runs `step` on the problem's limb until the effector is within the success threshold of
+/// its ray, an iteration lowers `objective` (squared metres, of the effector) by less than
+/// [`STALL`], or the iteration cap; returns the best configuration visited.
 pub(crate) fn iterate(
-    mut linkage: Linkage<'_>,
-    skeleton: &Skeleton,
-    chain: &Chain,
-    goals: &[Goal],
-    camera: &Camera,
-    ray: &Ray,
-    options: &SolverOptions,
+    problem: &LimbProblem<'_>,
     objective: impl Fn(&Point3<f64>) -> f64,
     mut step: impl FnMut(&mut Linkage<'_>),
 ) -> LimbOutcome {
+    let LimbProblem {
+        skeleton,
+        start,
+        chain,
+        goals,
+        camera,
+        options,
+    } = *problem;
+    let ray = effector_ray(problem);
+    let mut linkage = Linkage::new(skeleton, start, chain);
     let threshold2 = (options.tolerance * chain.length(skeleton)).powi(2);
     let mut best = (objective(&linkage.effector()), linkage.locals.clone());
     let mut iterations = 0;
@@ -185,12 +187,18 @@ pub(crate) fn iterate(
 }
 
 /// The effector's ray: the goal on the chain's effector.
-pub(crate) fn effector_ray(chain: &Chain, goals: &[Goal], camera: &Camera) -> Ray {
-    let goal = goals
+pub(crate) fn effector_ray(problem: &LimbProblem<'_>) -> Ray {
+    let goal = problem
+        .goals
         .iter()
-        .find(|g| g.joint == chain.effector)
+        .find(|g| g.joint == problem.chain.effector)
         .expect("the effector is a goal");
-    camera.ray(&goal.pixel)
+    problem.camera.ray(&goal.pixel)
+}
+
+/// The effector's position in the problem's start pose.
+pub(crate) fn start_effector(problem: &LimbProblem<'_>) -> Point3<f64> {
+    Linkage::new(problem.skeleton, problem.start, problem.chain).effector()
 }
 
 /// What a baseline brings the effector to (its residual, and the objective it lowers).

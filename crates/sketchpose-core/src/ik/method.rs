@@ -1,15 +1,29 @@
 //! The posing methods by name, and one limb posed with any of them.
 
 use super::ccd::pose_limb_ccd;
-use super::chain::{Chain, Goal};
 use super::closest_point::{pose_limb_closest_point, pose_limb_closest_point_jacobian};
 use super::fabrik::pose_limb_fabrik;
 use super::jacobian::pose_limb_jacobian;
-use super::posechain::{pose_limb, LimbOutcome};
-use super::SolverOptions;
-use crate::camera::Camera;
-use crate::skeleton::{Pose, Skeleton};
-use crate::solve::Method;
+use super::posechain::pose_limb;
+use super::{LimbOutcome, LimbProblem, SolverOptions};
+
+/// The posing method. The baselines of paper §5 (`docs/methods.md`) pose each limb with one
+/// solve and return no alternatives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// The paper's PoseChain / PoseChainTop.
+    PoseChain,
+    /// Damped least squares onto the ray ("blind" IK).
+    Jacobian,
+    /// Chaudhuri et al. 2004: the ray's point nearest the start effector, then CCD.
+    ClosestPoint,
+    /// The same point, then damped least squares.
+    ClosestPointJacobian,
+    /// Cyclic coordinate descent toward the ray.
+    Ccd,
+    /// FABRIK toward the ray's point nearest the start effector.
+    Fabrik,
+}
 
 impl Method {
     /// Every method, PoseChain first.
@@ -39,17 +53,9 @@ impl Method {
         Method::ALL.into_iter().find(|m| m.name() == name)
     }
 
-    /// Poses one limb from `start` (one solve, no alternatives). Baselines aim at the
-    /// effector's mark only; via marks count in the outcome's `error_px`.
-    pub fn pose_limb(
-        self,
-        skeleton: &Skeleton,
-        start: &Pose,
-        chain: &Chain,
-        goals: &[Goal],
-        camera: &Camera,
-        options: &SolverOptions,
-    ) -> LimbOutcome {
+    /// Poses one limb from its start pose (one solve, no alternatives). Baselines aim at
+    /// the effector's mark only; via marks count in the outcome's `error_px`.
+    pub fn pose_limb(self, problem: &LimbProblem<'_>) -> LimbOutcome {
         let solve = match self {
             Method::PoseChain => pose_limb,
             Method::Jacobian => pose_limb_jacobian,
@@ -58,28 +64,23 @@ impl Method {
             Method::Ccd => pose_limb_ccd,
             Method::Fabrik => pose_limb_fabrik,
         };
-        solve(skeleton, start, chain, goals, camera, options)
+        solve(problem)
     }
 
     /// The effector's distance to its ray (metres) after each iteration: entry `k - 1`
     /// is the outcome of the same solve capped at `k` iterations, until the uncapped solve
     /// stops on its own.
-    pub fn error_trace(
-        self,
-        skeleton: &Skeleton,
-        start: &Pose,
-        chain: &Chain,
-        goals: &[Goal],
-        camera: &Camera,
-        options: &SolverOptions,
-    ) -> Vec<f64> {
+    pub fn error_trace(self, problem: &LimbProblem<'_>) -> Vec<f64> {
         let mut trace = Vec::new();
-        for cap in 1..=options.max_iterations {
+        for cap in 1..=problem.options.max_iterations {
             let capped = SolverOptions {
                 max_iterations: cap,
-                ..*options
+                ..*problem.options
             };
-            let outcome = self.pose_limb(skeleton, start, chain, goals, camera, &capped);
+            let outcome = self.pose_limb(&LimbProblem {
+                options: &capped,
+                ..*problem
+            });
             trace.push(outcome.error_m);
             if outcome.converged || outcome.iterations < cap {
                 break;

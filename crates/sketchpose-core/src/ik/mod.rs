@@ -18,8 +18,47 @@ pub use chain::{Chain, Goal};
 pub use closest_point::{pose_limb_closest_point, pose_limb_closest_point_jacobian};
 pub use fabrik::pose_limb_fabrik;
 pub use jacobian::pose_limb_jacobian;
+pub use method::Method;
+pub use posechain::pose_limb;
 pub(crate) use posechain::{mirrored, search};
-pub use posechain::{pose_limb, LimbOutcome};
+
+use crate::camera::Camera;
+use crate::skeleton::{Pose, Skeleton};
+use nalgebra::UnitQuaternion;
+
+/// One limb to pose: what every method is handed, as plain borrowed data (the model is
+/// three.js's CCDIKSolver config, `{target, effector, links, iteration}`).
+#[derive(Debug, Clone, Copy)]
+pub struct LimbProblem<'a> {
+    pub skeleton: &'a Skeleton,
+    /// The full-body pose the limb starts from.
+    pub start: &'a Pose,
+    pub chain: &'a Chain,
+    /// Exactly one goal is the chain's effector; every other is a joint of the chain below
+    /// its root (checked by [`crate::solve`]).
+    pub goals: &'a [Goal],
+    /// Back-projects each goal's pixel to its ray.
+    pub camera: &'a Camera,
+    pub options: &'a SolverOptions,
+}
+
+/// The result of posing one limb.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LimbOutcome {
+    /// Local rotations of the chain's joints, root first.
+    pub local_rotations: Vec<UnitQuaternion<f64>>,
+    /// Whether the end effector reached its ray within the tolerance.
+    pub converged: bool,
+    pub iterations: usize,
+    /// Distance from the end effector to its ray, metres.
+    pub error_m: f64,
+    /// The largest reprojection distance over the limb's marks, pixels.
+    pub error_px: f64,
+    /// The branch taken at each two-way choice (0 = the better candidate).
+    pub(crate) decisions: Vec<u8>,
+    /// Whether the search that found it tried the whole chain first.
+    pub(crate) root_first: bool,
+}
 
 /// Stopping rule shared by every method (DESIGN §4.6).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -22,8 +22,8 @@
 use super::chain::{Chain, Goal};
 use super::circle::nearest_angles;
 use super::linkage::{Linkage, PerJoint};
-use super::SolverOptions;
-use crate::camera::{Camera, Ray};
+use super::{LimbOutcome, LimbProblem};
+use crate::camera::Ray;
 use crate::limits::clamp_angle;
 use crate::limits::{HingeLimit, JointLimit};
 use crate::math::{rotation_between, twist_angle, wrap_angle};
@@ -50,37 +50,52 @@ const STALL: f64 = 1e-3;
 const CREEP_PASSES: usize = 5;
 const CREEP: f64 = 0.2;
 
-/// The result of posing one limb.
-#[derive(Debug, Clone, PartialEq)]
-pub struct LimbOutcome {
-    /// Local rotations of the chain's joints, root first.
-    pub local_rotations: Vec<UnitQuaternion<f64>>,
-    /// Whether the end effector reached its ray within the tolerance.
-    pub converged: bool,
-    pub iterations: usize,
-    /// Distance from the end effector to its ray, metres.
-    pub error_m: f64,
-    /// The largest reprojection distance over the limb's marks, pixels.
-    pub error_px: f64,
-    /// The branch taken at each two-way choice (0 = the better candidate).
-    pub(crate) decisions: Vec<u8>,
-    /// Whether the search that found it tried the whole chain first.
-    pub(crate) root_first: bool,
-}
-
-/// Poses `chain` so that its goals land on their rays, starting from `start`.
+/// Poses the problem's chain so that its goals land on their rays, starting from its
+/// start pose.
 ///
-/// Preconditions: exactly one goal is the chain's effector; every other goal is a joint
-/// of the chain below its root (checked by [`crate::solve`]).
-pub fn pose_limb(
-    skeleton: &Skeleton,
-    start: &Pose,
-    chain: &Chain,
-    goals: &[Goal],
-    camera: &Camera,
-    options: &SolverOptions,
-) -> LimbOutcome {
-    search(skeleton, start, chain, goals, camera, options, &[], None)
+/// ```
+/// use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector2, Vector3};
+/// use sketchpose_core::*;
+///
+/// // A straight two-bone arm along +X from the origin; the shoulder is free, the elbow a
+/// // hinge about Z.
+/// let joint = |name: &str, parent, offset: [f64; 3], limit| Joint {
+///     name: name.into(),
+///     parent,
+///     offset: Vector3::from(offset),
+///     rest_rotation: UnitQuaternion::identity(),
+///     segment: Segment { mass_kg: 1.0, com_local: Vector3::new(0.15, 0.0, 0.0) },
+///     limit,
+///     torso: false,
+/// };
+/// let elbow = JointLimit::Hinge(HingeLimit { axis: Vector3::z_axis(), range: [0.0, 2.5] });
+/// let skeleton = Skeleton::new(vec![
+///     joint("shoulder", None, [0.0; 3], JointLimit::Free),
+///     joint("elbow", Some(0), [0.3, 0.0, 0.0], elbow),
+///     joint("hand", Some(1), [0.3, 0.0, 0.0], JointLimit::Fixed),
+/// ])?;
+/// let start = skeleton.rest_pose(Isometry3::identity());
+/// let chain = Chain::for_effector(&skeleton, 2, "hand")?;
+/// // An orthographic camera, 100 px per metre, the origin at pixel (320, 240).
+/// let camera = Camera {
+///     projection: Projection::WeakPerspective { scale: 100.0 },
+///     principal: Vector2::new(320.0, 240.0),
+/// };
+/// // The hand's mark: 0.4 m right of the shoulder and 0.2 m up (image y points down).
+/// let goals = [Goal { joint: 2, pixel: Vector2::new(360.0, 220.0) }];
+/// let options = SolverOptions::default();
+/// let outcome = pose_limb(&LimbProblem {
+///     skeleton: &skeleton, start: &start, chain: &chain, goals: &goals,
+///     camera: &camera, options: &options,
+/// });
+/// assert!(outcome.converged && outcome.error_px < 0.1);
+/// let posed = start.with_rotations(&chain.joints, &outcome.local_rotations);
+/// let hand = skeleton.positions(&posed)[2];
+/// assert!((hand.x - 0.4).abs() < 1e-3 && (hand.y - 0.2).abs() < 1e-3);
+/// # Ok::<(), sketchpose_core::Error>(())
+/// ```
+pub fn pose_limb(problem: &LimbProblem<'_>) -> LimbOutcome {
+    search(problem, &[], None)
 }
 
 /// [`pose_limb`] taking the branches in `prefix` at
@@ -90,17 +105,19 @@ pub fn pose_limb(
 /// effector's ray is within the chain's reach and that has not reached it, the whole chain
 /// is tried first with the passes left, and the better of the two is kept (with the passes
 /// of both).
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn search(
-    skeleton: &Skeleton,
-    start: &Pose,
-    chain: &Chain,
-    goals: &[Goal],
-    camera: &Camera,
-    options: &SolverOptions,
+    problem: &LimbProblem<'_>,
     prefix: &[u8],
     root_first: Option<bool>,
 ) -> LimbOutcome {
+    let LimbProblem {
+        skeleton,
+        start,
+        chain,
+        goals,
+        camera,
+        options,
+    } = *problem;
     let effector = goals
         .iter()
         .find(|g| g.joint == chain.effector)
@@ -115,12 +132,12 @@ pub(crate) fn search(
     let run = |limb, root_first, max_iterations| {
         search_once(
             limb,
-            chain,
-            goals,
-            camera,
+            problem,
+            Order {
+                root_first,
+                reachable,
+            },
             max_iterations,
-            root_first,
-            reachable,
         )
     };
     if let Some(order) = root_first {
@@ -148,20 +165,29 @@ pub(crate) fn search(
     }
 }
 
-/// One search; with `root_first` its first pass tries the whole chain before the
-/// sub-chains from the end up. `reachable`: the effector's ray passes within the chain's
-/// reach of its root.
-#[allow(clippy::too_many_arguments)]
+/// How one search runs.
+#[derive(Debug, Clone, Copy)]
+struct Order {
+    /// The first pass tries the whole chain before the sub-chains from the end up.
+    root_first: bool,
+    /// The effector's ray passes within the chain's reach of its root.
+    reachable: bool,
+}
+
+/// One search of `problem`'s limb, capped at `max_iterations` passes per stage.
 fn search_once(
     mut limb: Limb<'_>,
-    chain: &Chain,
-    goals: &[Goal],
-    camera: &Camera,
+    problem: &LimbProblem<'_>,
+    order: Order,
     max_iterations: usize,
-    root_first: bool,
-    reachable: bool,
 ) -> LimbOutcome {
-    limb.root_first = root_first;
+    let LimbProblem {
+        chain,
+        goals,
+        camera,
+        ..
+    } = *problem;
+    limb.root_first = order.root_first;
     let mut staged: SmallVec<[(usize, Ray, Goal); 4]> = goals
         .iter()
         .filter_map(|g| {
@@ -170,9 +196,13 @@ fn search_once(
                 .map(|depth| (depth, camera.ray(&g.pixel), *g))
         })
         .collect();
-    staged.sort_by_key(|s| s.0);
-    debug_assert_eq!(staged.last().map(|s| s.0), Some(chain.joints.len()));
-    let stages: SmallVec<[(usize, Ray); 4]> = staged.iter().map(|s| (s.0, s.1)).collect();
+    staged.sort_by_key(|&(depth, _, _)| depth);
+    debug_assert_eq!(
+        staged.last().map(|&(depth, _, _)| depth),
+        Some(chain.joints.len())
+    );
+    let stages: SmallVec<[(usize, Ray); 4]> =
+        staged.iter().map(|&(depth, ray, _)| (depth, ray)).collect();
 
     let mut iterations = 0;
     for stage in 0..stages.len() {
@@ -182,7 +212,9 @@ fn search_once(
     // Via marks guide the limb; when holding them keeps the effector off its ray (a
     // sketch's proportions), the whole chain is posed for the effector alone, and kept
     // if that reaches the ray; a ray beyond the chain's reach never is.
-    if stages.len() > 1 && ray.distance_squared(&limb.link.p[depth]) >= limb.threshold2 && reachable
+    if stages.len() > 1
+        && ray.distance_squared(&limb.link.p[depth]) >= limb.threshold2
+        && order.reachable
     {
         let staged = limb.link.locals.clone();
         iterations += limb.run_stage(&[(depth, ray)], 0, max_iterations);
@@ -203,7 +235,7 @@ fn search_once(
         error_m: error2.sqrt(),
         error_px,
         decisions: limb.decisions.to_vec(),
-        root_first,
+        root_first: order.root_first,
     }
 }
 
@@ -211,15 +243,20 @@ fn search_once(
 /// moves to the other point where the sphere about the root meets that goal's ray (in
 /// front of vs behind, the paper's Fig. 5). When no such turn is within the root's limits,
 /// the nearest feasible one: a start from which the search can still find the mirrored
-/// branch. `None` when the sphere does not meet the ray twice.
+/// branch. `None` when the sphere does not meet the ray twice. The problem's options are
+/// not used.
 pub(crate) fn mirrored(
-    skeleton: &Skeleton,
-    start: &Pose,
-    chain: &Chain,
-    goals: &[Goal],
-    camera: &Camera,
+    problem: &LimbProblem<'_>,
     local_rotations: &[UnitQuaternion<f64>],
 ) -> Option<Pose> {
+    let LimbProblem {
+        skeleton,
+        start,
+        chain,
+        goals,
+        camera,
+        ..
+    } = *problem;
     let mut posed = start.with_rotations(&chain.joints, local_rotations);
     let limb = Limb::new(skeleton, &posed, chain, 1.0, &[]);
     let (depth, pixel) = goals
@@ -358,33 +395,36 @@ impl<'a> Limb<'a> {
             return;
         }
         let current = self.link.locals[k];
-        let mut scored: SmallVec<[(UnitQuaternion<f64>, bool, f64); 2]> = candidates
+        let mut scored: SmallVec<[Turn; 2]> = candidates
             .into_iter()
-            .map(|(local, clamped)| {
-                let error = ray.distance_squared(&self.effector_with(k, hi, &local));
-                (local, clamped, error)
+            .map(|(local, clamped)| Turn {
+                error: ray.distance_squared(&self.effector_with(k, hi, &local)),
+                local,
+                clamped,
             })
             .collect();
         // Lower error first; on a tie (equal to rounding, as for the mirror-image minima
         // of a hinge whose plane holds the ray) the smaller rotation.
         let tie = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.max(b) + 1e-12 * self.threshold2;
         scored.sort_by(|a, b| {
-            if tie(a.2, b.2) {
-                a.0.angle_to(&current).total_cmp(&b.0.angle_to(&current))
+            if tie(a.error, b.error) {
+                a.local
+                    .angle_to(&current)
+                    .total_cmp(&b.local.angle_to(&current))
             } else {
-                a.2.total_cmp(&b.2)
+                a.error.total_cmp(&b.error)
             }
         });
         let two_way = scored.len() == 2
-            && !scored[0].1
-            && !scored[1].1
-            && scored[0].0.angle_to(&scored[1].0) > 1e-3;
+            && !scored[0].clamped
+            && !scored[1].clamped
+            && scored[0].local.angle_to(&scored[1].local) > 1e-3;
         let pick = if two_way {
             usize::from(self.choose())
         } else {
             0
         };
-        self.set(k, scored[pick.min(scored.len() - 1)].0);
+        self.set(k, scored[pick.min(scored.len() - 1)].local);
     }
 
     /// The rotations of ball joint `k` relative to its rest rotation (as its limits take
@@ -525,7 +565,7 @@ impl<'a> Limb<'a> {
             history.push(before);
             iterations += 1;
             if let Some(j) = swivel {
-                self.swivel(j, lo, hi, &ray, stages, stage, before, iterations == 1);
+                self.swivel(j, stages, stage, before, iterations == 1);
             }
             self.pass(lo, hi, &ray);
             let after = self.total_error(stages, stage);
@@ -596,7 +636,13 @@ impl<'a> Limb<'a> {
                 self.link.locals[k] = hinged;
                 self.link.forward_from(j);
                 let error = self.total_error(stages, stage);
-                scored.push((swivel, hinged, clamped, error, turn.abs() + bend.abs()));
+                scored.push(Bent {
+                    swivel,
+                    hinged,
+                    clamped,
+                    error,
+                    size: turn.abs() + bend.abs(),
+                });
             }
         }
         self.link.locals[j] = saved.0;
@@ -604,29 +650,31 @@ impl<'a> Limb<'a> {
         self.link.forward_from(j);
         let tie = |x: f64, y: f64| (x - y).abs() <= 1e-9 * x.max(y) + 1e-12 * self.threshold2;
         scored.sort_by(|x, y| {
-            if tie(x.3, y.3) {
-                x.4.total_cmp(&y.4)
+            if tie(x.error, y.error) {
+                x.size.total_cmp(&y.size)
             } else {
-                x.3.total_cmp(&y.3)
+                x.error.total_cmp(&y.error)
             }
         });
         let Some(best) = scored.first() else {
             return false;
         };
-        if best.3 >= before {
+        if best.error >= before {
             return false;
         }
         let two_way = scored.len() >= 2
-            && !scored[0].2
-            && !scored[1].2
-            && tie(scored[0].3, scored[1].3)
-            && scored[0].0.angle_to(&scored[1].0) + scored[0].1.angle_to(&scored[1].1) > 1e-3;
+            && !scored[0].clamped
+            && !scored[1].clamped
+            && tie(scored[0].error, scored[1].error)
+            && scored[0].swivel.angle_to(&scored[1].swivel)
+                + scored[0].hinged.angle_to(&scored[1].hinged)
+                > 1e-3;
         let pick = if two_way {
             usize::from(self.choose())
         } else {
             0
         };
-        let (swivel, hinged) = (scored[pick].0, scored[pick].1);
+        let Bent { swivel, hinged, .. } = scored[pick];
         self.link.locals[j] = swivel;
         self.link.locals[k] = hinged;
         self.link.forward_from(j);
@@ -647,25 +695,24 @@ impl<'a> Limb<'a> {
         }
     }
 
-    /// Turns joint `j` about the axis from it to the via mark at `p[anchor]` so that the
-    /// effector at `p[hi]` nears `ray`; kept only when the stage's total error falls.
+    /// Turns joint `j` about the axis from it to the via mark placed by the stage before
+    /// `stage` (at `p[anchor]`) so that the stage's goal (at `p[hi]`) nears its ray; kept
+    /// only when the stage's total error, `before` the turn, falls.
     /// Each turn is judged after a PoseChainTop pass of the stage below, as PoseChain
     /// judges a step after its recursion: a straight limb's swivel changes nothing until
     /// its hinge bends. The turns tried are the exact minima of the distance and, when
     /// none of them helps and `scan_circle` (a stage's first iteration, where a straight
     /// limb starts), a scan of the whole circle.
-    #[allow(clippy::too_many_arguments)]
     fn swivel(
         &mut self,
         j: usize,
-        anchor: usize,
-        hi: usize,
-        ray: &Ray,
         stages: &[(usize, Ray)],
         stage: usize,
         before: f64,
         scan_circle: bool,
     ) {
+        let (hi, ray) = (stages[stage].0, &stages[stage].1);
+        let anchor = stages[stage - 1].0;
         let Some(axis) = Unit::try_new(self.link.p[anchor] - self.link.p[j], 1e-12) else {
             return;
         };
@@ -706,9 +753,28 @@ impl<'a> Limb<'a> {
     }
 }
 
-/// A candidate of [`Limb::bend_and_swivel`]: the swivel joint's and the hinge's local
-/// rotations, whether the swivel was clamped, the stage's error, and the turn's size.
-type Bent = (UnitQuaternion<f64>, UnitQuaternion<f64>, bool, f64, f64);
+/// A candidate of a PoseChain step: a joint's local rotation, whether the limits clamped
+/// it, and the effector's squared distance to the ray after it.
+struct Turn {
+    local: UnitQuaternion<f64>,
+    clamped: bool,
+    error: f64,
+}
+
+/// A candidate of [`Limb::bend_and_swivel`].
+#[derive(Clone, Copy)]
+struct Bent {
+    /// The swivel joint's local rotation.
+    swivel: UnitQuaternion<f64>,
+    /// The hinge's local rotation.
+    hinged: UnitQuaternion<f64>,
+    /// Whether the swivel was clamped by its limits.
+    clamped: bool,
+    /// The stage's error.
+    error: f64,
+    /// The turn's size (swivel plus bend, radians).
+    size: f64,
+}
 
 /// Where the sphere about `pivot` through `effector` meets `ray` (two points), or its point
 /// nearest the ray (one point).

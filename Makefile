@@ -39,9 +39,10 @@ test-rust: ## Rust unit, property and integration tests
 test-python: install ## Python tests (pytest, hypothesis)
 	$(PY) -m pytest -q
 
-lint: install ## clippy, rustfmt, ruff, stubtest
+lint: install ## clippy, rustfmt, Rust module cycles, ruff, stubtest
 	cargo clippy --workspace --all-targets --quiet -- -D warnings
 	cargo fmt --all -- --check
+	$(PY) scripts/rust_module_cycles.py crates/sketchpose-core/src
 	$(VENV)/bin/ruff check python tests testdata
 	$(VENV)/bin/ruff format --check python tests testdata
 	$(PY) -m mypy.stubtest sketchpose._native

@@ -50,6 +50,19 @@ impl Ray {
 impl Camera {
     /// The pixel of a world point. Precondition (perspective): the point is in front of
     /// the camera (`z < 0`).
+    ///
+    /// ```
+    /// use nalgebra::{Point3, Vector2};
+    /// use sketchpose_core::{Camera, Projection};
+    /// // A pinhole of focal 500 px looking along -Z: (0.2, 0.1, -2) is 50 px right of the
+    /// // principal point and 25 px above it (image y points down).
+    /// let camera = Camera {
+    ///     projection: Projection::Perspective { focal: 500.0 },
+    ///     principal: Vector2::new(320.0, 240.0),
+    /// };
+    /// let pixel = camera.project(&Point3::new(0.2, 0.1, -2.0));
+    /// assert!((pixel - Vector2::new(370.0, 215.0)).norm() < 1e-9);
+    /// ```
     pub fn project(&self, p: &Point3<f64>) -> Vector2<f64> {
         let (x, y) = match self.projection {
             Projection::WeakPerspective { scale } => (scale * p.x, scale * p.y),
@@ -59,6 +72,19 @@ impl Camera {
     }
 
     /// The world ray of points that project onto `pixel`.
+    ///
+    /// ```
+    /// use nalgebra::{Point3, Vector2};
+    /// use sketchpose_core::{Camera, Projection};
+    /// let camera = Camera {
+    ///     projection: Projection::Perspective { focal: 500.0 },
+    ///     principal: Vector2::new(320.0, 240.0),
+    /// };
+    /// // The ray through a pixel holds every point that projects there.
+    /// let ray = camera.ray(&Vector2::new(370.0, 215.0));
+    /// assert!(ray.distance_squared(&Point3::new(0.2, 0.1, -2.0)) < 1e-18);
+    /// assert!(ray.distance_squared(&Point3::new(0.4, 0.2, -4.0)) < 1e-18);
+    /// ```
     pub fn ray(&self, pixel: &Vector2<f64>) -> Ray {
         let (u, v) = (pixel.x - self.principal.x, self.principal.y - pixel.y);
         match self.projection {

@@ -50,6 +50,29 @@ impl JointLimit {
     /// the nearest point of the cone (nearest in the cone's azimuthal-equidistant chart,
     /// which is exact for circular cones); for a hinge, the rotation about its axis
     /// nearest to `delta` (the twist part) is clamped to its range.
+    ///
+    /// ```
+    /// use nalgebra::{UnitQuaternion, Vector3};
+    /// use sketchpose_core::{BallLimit, HingeLimit, JointLimit};
+    /// let about = |axis, angle| UnitQuaternion::from_axis_angle(&axis, angle);
+    /// let bone = Vector3::x_axis();
+    /// // An elbow bending 0 to 2.5 rad about Z: 3 rad is clamped to 2.5.
+    /// let elbow = JointLimit::Hinge(HingeLimit { axis: Vector3::z_axis(), range: [0.0, 2.5] });
+    /// let clamped = elbow.project(&about(Vector3::z_axis(), 3.0), &bone);
+    /// assert!(clamped.angle_to(&about(Vector3::z_axis(), 2.5)) < 1e-12);
+    /// // A circular cone of half-angle 0.5 about the bone: a 0.8 rad swing comes back to 0.5.
+    /// let ball = JointLimit::Ball(BallLimit {
+    ///     axis: Vector3::x_axis(),
+    ///     reference: Vector3::y_axis(),
+    ///     swing: [0.5, 0.5],
+    ///     twist: [-0.1, 0.1],
+    /// });
+    /// let projected = ball.project(&about(Vector3::z_axis(), 0.8), &bone);
+    /// assert!(((projected * bone.into_inner()).angle(&bone) - 0.5).abs() < 1e-9);
+    /// // A feasible rotation is left as it is.
+    /// let inside = about(Vector3::z_axis(), 0.3);
+    /// assert!(ball.project(&inside, &bone).angle_to(&inside) < 1e-12);
+    /// ```
     pub fn project(
         &self,
         delta: &UnitQuaternion<f64>,
@@ -82,6 +105,25 @@ impl JointLimit {
 
     /// Whether [`Self::project`] leaves `delta` as it is (to about 1e-7 rad), without
     /// projecting it.
+    ///
+    /// ```
+    /// use nalgebra::{UnitQuaternion, Vector3};
+    /// use sketchpose_core::{BallLimit, JointLimit};
+    /// let about = |axis, angle| UnitQuaternion::from_axis_angle(&axis, angle);
+    /// let bone = Vector3::x_axis();
+    /// // An elliptical cone: 0.5 rad towards Y, 0.3 towards Z; twist -0.1 to 0.2 about X.
+    /// let limit = JointLimit::Ball(BallLimit {
+    ///     axis: Vector3::x_axis(),
+    ///     reference: Vector3::y_axis(),
+    ///     swing: [0.5, 0.3],
+    ///     twist: [-0.1, 0.2],
+    /// });
+    /// assert!(limit.admits(&about(Vector3::z_axis(), 0.45), &bone)); // swing towards Y
+    /// assert!(!limit.admits(&about(Vector3::y_axis(), 0.35), &bone)); // towards Z, too far
+    /// assert!(limit.admits(&about(Vector3::x_axis(), 0.15), &bone)); // twist
+    /// assert!(!limit.admits(&about(Vector3::x_axis(), -0.15), &bone));
+    /// assert!(JointLimit::Free.admits(&about(Vector3::y_axis(), 3.0), &bone));
+    /// ```
     pub fn admits(&self, delta: &UnitQuaternion<f64>, bone: &Unit<Vector3<f64>>) -> bool {
         self.admits_within(delta, bone, &self.bounds())
     }

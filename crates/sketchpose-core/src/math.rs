@@ -13,6 +13,18 @@ use std::f64::consts::PI;
 ///
 /// Preconditions: both vectors non-zero (they need not be unit). When they are opposite,
 /// the half turn is about an arbitrary axis perpendicular to `from`.
+///
+/// ```
+/// use nalgebra::{UnitQuaternion, Vector3};
+/// use sketchpose_core::rotation_between;
+/// // X onto Y: a quarter turn about Z, whatever the lengths.
+/// let q = rotation_between(&Vector3::new(2.0, 0.0, 0.0), &Vector3::new(0.0, 3.0, 0.0));
+/// let quarter = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2);
+/// assert!(q.angle_to(&quarter) < 1e-12);
+/// // Opposite directions: a half turn that still maps one onto the other.
+/// let half = rotation_between(&Vector3::z(), &-Vector3::z());
+/// assert!((half * Vector3::z() + Vector3::z()).norm() < 1e-12);
+/// ```
 pub fn rotation_between(from: &Vector3<f64>, to: &Vector3<f64>) -> UnitQuaternion<f64> {
     debug_assert!(from.norm() > 0.0 && to.norm() > 0.0);
     // The quaternion (|a||b| + a.b, a x b) turns a onto b by twice its angle's half: no

@@ -58,6 +58,29 @@ pub const MIN_ORIENT_MARKS: usize = 5;
 ///
 /// Errors: fewer than [`MIN_ORIENT_MARKS`] marks, model points that are collinear, or
 /// marks that coincide or lie on one image line.
+///
+/// ```
+/// use nalgebra::{Point3, UnitQuaternion, Vector2, Vector3};
+/// use sketchpose_core::{orient, CameraModel, OrientOptions};
+/// // Five torso points, turned 0.3 rad about Y and seen at 100 px per metre.
+/// let model = [[0.0, 0.0, 0.0], [0.0, 0.5, 0.0], [0.2, 0.45, 0.05], [-0.2, 0.45, 0.05], [0.1, -0.1, 0.1]]
+///     .map(|p| Point3::from(p));
+/// let truth = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 0.3);
+/// let principal = Vector2::new(320.0, 240.0);
+/// let pixels: Vec<_> = model
+///     .iter()
+///     .map(|p| {
+///         let w = truth * p;
+///         Vector2::new(principal.x + 100.0 * w.x, principal.y - 100.0 * w.y)
+///     })
+///     .collect();
+/// let found = orient(&model, &pixels, CameraModel::WeakPerspective, principal, &OrientOptions::default())?;
+/// // Best first; a weak-perspective view cannot tell front from back, so the turn is one
+/// // of the hypotheses, each fitting the marks.
+/// assert!(found[0].residual_px < 1e-6);
+/// assert!(found.iter().any(|o| o.world_from_model.rotation.angle_to(&truth) < 1e-6));
+/// # Ok::<(), sketchpose_core::Error>(())
+/// ```
 pub fn orient(
     model: &[Point3<f64>],
     pixels: &[Vector2<f64>],

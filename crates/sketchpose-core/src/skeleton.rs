@@ -204,6 +204,28 @@ impl Skeleton {
     }
 
     /// `world_from_joint` for every joint of `pose`.
+    ///
+    /// ```
+    /// use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+    /// use sketchpose_core::{Joint, JointLimit, Segment, Skeleton};
+    /// let joint = |name: &str, parent, x: f64| Joint {
+    ///     name: name.into(),
+    ///     parent,
+    ///     offset: Vector3::new(x, 0.0, 0.0),
+    ///     rest_rotation: UnitQuaternion::identity(),
+    ///     segment: Segment { mass_kg: 1.0, com_local: Vector3::zeros() },
+    ///     limit: JointLimit::Free,
+    ///     torso: false,
+    /// };
+    /// let s = Skeleton::new(vec![joint("root", None, 0.0), joint("tip", Some(0), 2.0)])?;
+    /// // The root turned a quarter turn about Z carries its child from +X to +Y.
+    /// let mut pose = s.rest_pose(Isometry3::translation(1.0, 0.0, 0.0));
+    /// pose.local_rotations[0] =
+    ///     UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2);
+    /// let frames = s.forward(&pose);
+    /// assert!((frames[1].translation.vector - Vector3::new(1.0, 2.0, 0.0)).norm() < 1e-12);
+    /// # Ok::<(), sketchpose_core::Error>(())
+    /// ```
     pub fn forward(&self, pose: &Pose) -> Vec<Isometry3<f64>> {
         debug_assert_eq!(pose.local_rotations.len(), self.len());
         let mut out = vec![Isometry3::identity(); self.len()];

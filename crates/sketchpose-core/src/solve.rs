@@ -106,6 +106,45 @@ pub struct Response {
 }
 
 /// Runs `request` on `skeleton`.
+///
+/// ```
+/// use nalgebra::{UnitQuaternion, Vector2, Vector3};
+/// use sketchpose_core::*;
+///
+/// // A torso of six joints and a right arm (a free shoulder, a fixed hand 0.5 m out).
+/// let joint = |name: &str, parent, offset: [f64; 3], limit, torso| Joint {
+///     name: name.into(),
+///     parent,
+///     offset: Vector3::from(offset),
+///     rest_rotation: UnitQuaternion::identity(),
+///     segment: Segment { mass_kg: 2.0, com_local: Vector3::zeros() },
+///     limit,
+///     torso,
+/// };
+/// let free = || JointLimit::Free;
+/// let skeleton = Skeleton::new(vec![
+///     joint("hips", None, [0.0, 0.0, 0.0], free(), true),
+///     joint("chest", Some(0), [0.0, 0.5, 0.0], free(), true),
+///     joint("head", Some(1), [0.0, 0.3, 0.05], free(), true),
+///     joint("l_shoulder", Some(1), [0.2, 0.2, 0.0], free(), true),
+///     joint("r_shoulder", Some(1), [-0.2, 0.2, 0.0], free(), true),
+///     joint("l_hip", Some(0), [0.1, -0.1, 0.05], free(), true),
+///     joint("r_arm", Some(4), [-0.05, 0.0, 0.0], free(), false),
+///     joint("r_hand", Some(6), [-0.5, 0.0, 0.0], JointLimit::Fixed, false),
+/// ])?;
+/// // The torso's marks where a camera of 200 px per metre at the image centre sees its
+/// // rest pose, and the hand's mark with the arm hanging down.
+/// let pixel = |x: f64, y: f64| Vector2::new(320.0 + 200.0 * x, 240.0 - 200.0 * y);
+/// let orient_marks = [(0, 0.0, 0.0), (1, 0.0, 0.5), (2, 0.0, 0.8), (3, 0.2, 0.7), (4, -0.2, 0.7), (5, 0.1, -0.1)]
+///     .map(|(joint, x, y)| Mark { joint, pixel: pixel(x, y) });
+/// let hand = Target { joint: 7, pixel: pixel(-0.25, 0.2), via: vec![] };
+/// let request = Request::new([640.0, 480.0], CameraModel::WeakPerspective, orient_marks.to_vec(), vec![hand]);
+/// let response = solve(&skeleton, &request)?;
+/// assert!(response.orientation.residual_px < 1e-6);
+/// let best = &response.solutions[0];
+/// assert!(best.converged && best.error_px < 0.5);
+/// # Ok::<(), sketchpose_core::Error>(())
+/// ```
 pub fn solve(skeleton: &Skeleton, request: &Request) -> Result<Response, Error> {
     solve_in_view(skeleton, request, 0)
 }

@@ -39,13 +39,14 @@ test-rust: ## Rust unit, property and integration tests
 test-python: install ## Python tests (pytest, hypothesis)
 	$(PY) -m pytest -q
 
-lint: install web/node_modules/.package-lock.json ## clippy, rustfmt, ruff, stubtest; no import circles (madge, import-linter); wire types fresh
+lint: install web/node_modules/.package-lock.json ## clippy, rustfmt, ruff, stubtest; no import circles (madge, Rust modules, import-linter); wire types fresh
 	@t=$$(mktemp -d) && $(PY) scripts/wire_schema.py $$t/wire.schema.json && (cd web && node scripts/wire-types.mjs $$t/wire.schema.json $$t/wire.gen.ts) \
 		&& cmp -s $$t/wire.schema.json web/src/wire.schema.json && cmp -s $$t/wire.gen.ts web/src/wire.gen.ts; ok=$$?; rm -rf $$t; \
 		[ $$ok = 0 ] || { echo "lint: web/src/wire.schema.json or wire.gen.ts is stale (the pydantic models changed): run make types"; exit 1; }
 	cd web && npx madge --circular --extensions ts --ts-config tsconfig.json src
 	cargo clippy --workspace --all-targets --quiet -- -D warnings
 	cargo fmt --all -- --check
+	$(PY) scripts/rust_module_cycles.py crates/sketchpose-core/src
 	$(VENV)/bin/ruff check python tests testdata
 	$(VENV)/bin/ruff format --check python tests testdata
 	$(PY) -m mypy.stubtest sketchpose._native

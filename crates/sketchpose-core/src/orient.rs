@@ -46,7 +46,7 @@ pub struct Orientation {
     /// Reprojection distance of each mark, pixels.
     pub residuals_px: Vec<f64>,
     /// Root mean square of `residuals_px`.
-    pub rms_px: f64,
+    pub residual_px: f64,
     pub iterations: usize,
     pub converged: bool,
 }
@@ -58,6 +58,29 @@ pub const MIN_ORIENT_MARKS: usize = 5;
 ///
 /// Errors: fewer than [`MIN_ORIENT_MARKS`] marks, model points that are collinear, or
 /// marks that coincide or lie on one image line.
+///
+/// ```
+/// use nalgebra::{Point3, UnitQuaternion, Vector2, Vector3};
+/// use sketchpose_core::{orient, CameraModel, OrientOptions};
+/// // Five torso points, turned 0.3 rad about Y and seen at 100 px per metre.
+/// let model = [[0.0, 0.0, 0.0], [0.0, 0.5, 0.0], [0.2, 0.45, 0.05], [-0.2, 0.45, 0.05], [0.1, -0.1, 0.1]]
+///     .map(|p| Point3::from(p));
+/// let truth = UnitQuaternion::from_axis_angle(&Vector3::y_axis(), 0.3);
+/// let principal = Vector2::new(320.0, 240.0);
+/// let pixels: Vec<_> = model
+///     .iter()
+///     .map(|p| {
+///         let w = truth * p;
+///         Vector2::new(principal.x + 100.0 * w.x, principal.y - 100.0 * w.y)
+///     })
+///     .collect();
+/// let found = orient(&model, &pixels, CameraModel::WeakPerspective, principal, &OrientOptions::default())?;
+/// // Best first; a weak-perspective view cannot tell front from back, so the turn is one
+/// // of the hypotheses, each fitting the marks.
+/// assert!(found[0].residual_px < 1e-6);
+/// assert!(found.iter().any(|o| o.world_from_model.rotation.angle_to(&truth) < 1e-6));
+/// # Ok::<(), sketchpose_core::Error>(())
+/// ```
 pub fn orient(
     model: &[Point3<f64>],
     pixels: &[Vector2<f64>],
@@ -125,23 +148,23 @@ pub fn orient(
             .zip(pixels)
             .map(|(w, px)| (camera.project(&(pose * w)) - px).norm())
             .collect();
-        let rms_px = (residuals_px.iter().map(|r| r * r).sum::<f64>() / n as f64).sqrt();
+        let residual_px = (residuals_px.iter().map(|r| r * r).sum::<f64>() / n as f64).sqrt();
         let duplicate = out.iter().any(|o| {
             o.world_from_model.rotation.angle_to(&pose.rotation) < 1e-4
                 && (o.world_from_model.translation.vector - pose.translation.vector).norm() < 1e-6
         });
-        if !duplicate && rms_px.is_finite() {
+        if !duplicate && residual_px.is_finite() {
             out.push(Orientation {
                 world_from_model: pose,
                 camera,
                 residuals_px,
-                rms_px,
+                residual_px,
                 iterations,
                 converged,
             });
         }
     }
-    out.sort_by(|a, b| a.rms_px.total_cmp(&b.rms_px));
+    out.sort_by(|a, b| a.residual_px.total_cmp(&b.residual_px));
     Ok(out)
 }
 
@@ -423,7 +446,7 @@ mod tests {
             &OrientOptions::default(),
         )
         .unwrap();
-        assert!(found[0].rms_px < 1e-6);
+        assert!(found[0].residual_px < 1e-6);
         assert!(found
             .iter()
             .any(|o| o.world_from_model.rotation.angle_to(&truth.rotation) < 1e-6));

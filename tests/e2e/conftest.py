@@ -10,8 +10,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from support.servers import serve_in_process
 
-from sketchpose.server import WEBAPP_DIR, serve_in_process
+from sketchpose.server import WEBAPP_DIR
 
 CHROMIUM = Path("/usr/bin/chromium")
 ROOT = Path(__file__).resolve().parents[2]

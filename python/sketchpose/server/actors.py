@@ -1,0 +1,134 @@
+"""The actors the server poses: the default one and uploaded rigs, named by id (never by
+path), and the JSON that describes one to the web app."""
+
+from __future__ import annotations
+
+import functools
+import secrets
+import shutil
+import tempfile
+import threading
+from pathlib import Path
+from typing import Any, BinaryIO
+
+from ..api import Actor
+from ..errors import BadTargetError, InputError
+from ..rigs import RIG_EXTENSIONS
+from ..rigs.roles import assign_roles
+from .errors import ApiError
+
+__all__ = ["MAX_UPLOADED_ACTORS", "ActorStore", "actor_json", "read_upload"]
+
+MAX_UPLOADED_ACTORS = 16
+"""Uploaded actors kept in memory; the oldest is dropped first."""
+
+
+class ActorStore:
+    """The default actor and the uploaded ones, by id; safe to use from several threads."""
+
+    def __init__(self, default: Actor) -> None:
+        self.default = default
+        self._uploaded: dict[str, Actor] = {}
+        self._lock = threading.Lock()
+
+    def get(self, name: str) -> Actor:
+        if name == "default":
+            return self.default
+        with self._lock:
+            actor = self._uploaded.get(name)
+        if actor is None:
+            raise ApiError(
+                400,
+                "UnknownActor",
+                "actor",
+                f"unknown actor {name!r}; use 'default' or the id POST /api/actors returned",
+            )
+        return actor
+
+    def add(self, actor: Actor) -> str:
+        key = f"upload-{secrets.token_hex(8)}"
+        with self._lock:
+            while len(self._uploaded) >= MAX_UPLOADED_ACTORS:
+                self._uploaded.pop(next(iter(self._uploaded)))
+            self._uploaded[key] = actor
+        return key
+
+
+def actor_json(actor: Actor) -> dict[str, Any]:
+    """``Actor.to_json()`` plus ``chains``: for each joint that can be a target, the joints
+    that pose it (root first) and the joints that may carry its via marks; and
+    ``marks_as``: the actor's joint for each default-actor joint, by role, so that a page
+    marking the default actor's joints can pose any rig."""
+    chains: dict[str, dict[str, list[str]]] = {}
+    for name in actor.names:
+        try:
+            chain = actor.chain(name)
+        except BadTargetError:  # the torso's joints: nothing above them moves them alone
+            continue
+        chains[name] = {"chain": chain, "via": chain[1:]}
+    return {**actor.to_json(), "chains": chains, "marks_as": _marks_as(actor)}
+
+
+def _marks_as(actor: Actor) -> dict[str, str]:
+    if actor.rig is None:
+        return {name: name for name in actor.names}
+    # Roles several joints share (spine, neck) go to the one nearest the root: the neck
+    # mark is where the neck meets the chest. Actor joints are listed parents first.
+    by_role: dict[str, str] = {}
+    for name in actor.names:
+        role = actor.rig.roles.get(name)
+        if role is not None:
+            by_role.setdefault(role, name)
+    return {name: by_role[role] for name, role in _default_roles().items() if role in by_role}
+
+
+@functools.cache
+def _default_roles() -> dict[str, str]:
+    """The default actor's joint names with their roles."""
+    default = Actor.default()
+    roles = assign_roles(default.names, default.parents)
+    return {default.names[i]: role for i, role in sorted(roles.items())}
+
+
+_SIGNATURES = {
+    ".bvh": (lambda head: head.lstrip()[:9].upper() == b"HIERARCHY", "a BVH file starts with HIERARCHY"),
+    ".glb": (lambda head: head[:4] == b"glTF", "a GLB file starts with the bytes 'glTF'"),
+    ".gltf": (lambda head: head.lstrip()[:1] == b"{", "a glTF file is a JSON object"),
+}
+
+
+def _check_rig(name: str, head: bytes) -> str:
+    """The upload's suffix, after checking that the content looks like that format."""
+    suffix = Path(name).suffix.lower()
+    if suffix not in RIG_EXTENSIONS:
+        expected = ", ".join(RIG_EXTENSIONS)
+        raise ApiError(
+            415, "UnsupportedMediaType", "file", f"{name!r} is not a rig file; expected one of {expected}"
+        )
+    looks_right, signature = _SIGNATURES[suffix]
+    if not looks_right(head):
+        raise ApiError(
+            415, "UnsupportedMediaType", "file", f"{name!r} is not a valid {suffix} file ({signature})"
+        )
+    return suffix
+
+
+def read_upload(name: str, file: BinaryIO) -> Actor:
+    """The actor of an uploaded rig file called ``name`` (its name on the user's machine)."""
+    name = Path(name).name
+    head = file.read(64)
+    suffix = _check_rig(name, head)
+    folder = Path(tempfile.mkdtemp(prefix="sketchpose-upload-"))  # mode 0700: private
+    try:
+        path = folder / f"rig{suffix}"
+        with path.open("wb") as out:
+            out.write(head)
+            shutil.copyfileobj(file, out)
+        try:
+            return Actor.load(str(path))
+        except InputError as e:
+            # The problem may name the private temp file; the user knows it by its name.
+            problem = e.problem.replace(str(path), name)
+            raise ApiError(400, type(e).__name__, "file", problem) from None
+    finally:
+        shutil.rmtree(folder, ignore_errors=True)

@@ -1,0 +1,85 @@
+"""``POST /api/export``: the page's "Export pose" document (``sketchpose-pose``) checked,
+and written as a file in the actor's own layout."""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import numpy as np
+
+from ..api import Actor
+from ..rigs.export import FORMATS, Posed, export_bvh, export_pose_json
+from .actors import ActorStore
+from .errors import ApiError
+
+__all__ = ["EXPORT_TYPES", "check_format", "export"]
+
+EXPORT_TYPES = {"bvh": "text/plain; charset=utf-8", "glb": "model/gltf-binary", "json": "application/json"}
+
+
+def check_format(asked: str) -> str:
+    fmt = asked.lower()
+    if fmt not in FORMATS:
+        raise ApiError(
+            400, "UnknownFormat", "format", f"unknown format {asked!r}; expected {', '.join(FORMATS)}"
+        )
+    return fmt
+
+
+def export(actors: ActorStore, raw: bytes, fmt: str) -> bytes | str:
+    """The file for the pose document ``raw``, in format ``fmt``."""
+    try:
+        body = json.loads(raw)
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise ApiError(400, "InvalidJson", "request", f"not JSON ({e})") from None
+    name = body.get("actor", "default") if isinstance(body, dict) else "default"
+    if not isinstance(name, str):
+        raise ApiError(400, "InvalidPose", "actor", f"expected an actor id, got {name!r:.60}")
+    actor = actors.get(name)
+    posed = _posed(actor, body)
+    if fmt == "bvh":
+        return export_bvh(actor, posed)
+    if fmt == "glb":
+        from ..rigs.gltf import export_glb
+
+        return export_glb(actor, posed)
+    return json.dumps(export_pose_json(actor, posed), indent=2, allow_nan=False) + "\n"
+
+
+def _number_list(value: Any, length: int, field: str) -> list[float]:
+    ok = (
+        isinstance(value, list)
+        and len(value) == length
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
+    )
+    if not ok or not np.all(np.isfinite(value)):
+        raise ApiError(400, "InvalidPose", field, f"expected {length} finite numbers, got {value!r:.60}")
+    return [float(v) for v in value]
+
+
+def _posed(actor: Actor, body: Any) -> Posed:
+    """The pose of a ``sketchpose-pose`` document (every joint's ``local_rotation``, the
+    root's ``world_rotation`` and ``position``), checked."""
+    if not isinstance(body, dict) or body.get("format") != "sketchpose-pose" or body.get("version") != 1:
+        raise ApiError(
+            400, "InvalidPose", "request", "expected a sketchpose-pose document (format, version 1, joints)"
+        )
+    joints = body.get("joints")
+    if not isinstance(joints, dict):
+        raise ApiError(400, "InvalidPose", "joints", "expected an object of joint poses")
+    rotations = []
+    for i, name in enumerate(actor.names):
+        joint = joints.get(name)
+        if not isinstance(joint, dict):
+            raise ApiError(
+                400, "InvalidPose", f"joints.{name}", "missing; the pose needs every joint of the actor"
+            )
+        key = "world_rotation" if i == 0 else "local_rotation"
+        q = np.array(_number_list(joint.get(key), 4, f"joints.{name}.{key}"))
+        if np.linalg.norm(q) < 1e-6:
+            raise ApiError(400, "InvalidPose", f"joints.{name}.{key}", "a rotation cannot be zero")
+        rotations.append(q / np.linalg.norm(q))
+    root = actor.names[0]
+    position = _number_list(joints[root].get("position"), 3, f"joints.{root}.position")
+    return Posed(np.array(rotations), np.array(position))

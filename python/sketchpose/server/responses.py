@@ -1,0 +1,35 @@
+"""JSON bodies as bytes, written by orjson (about ten times faster than ``json.dumps`` on
+a pose's floats), and the one place a pose answer is made."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import orjson
+from starlette.responses import Response
+
+from ..api import PoseResult
+
+__all__ = ["JSONBytes", "pose_body"]
+
+
+class JSONBytes(Response):
+    """A JSON response serialised by orjson (NumPy arrays included)."""
+
+    media_type = "application/json"
+
+    def render(self, content: Any) -> bytes:
+        return orjson.dumps(content, option=orjson.OPT_SERIALIZE_NUMPY)
+
+
+def pose_body(result: PoseResult, limb_poses: bool) -> bytes:
+    """The v1 response of ``POST /api/pose``; with ``limb_poses`` also each limb solution's
+    chain rotations (outside v1), so a client can combine limb choices that no full-body
+    solution holds: ``limb_poses[limb][rank - 1][joint]``."""
+    body = result.to_json()
+    if limb_poses:
+        body["limb_poses"] = [
+            [dict(zip(limb.chain[:-1], s.local_rotations, strict=True)) for s in limb.solutions]
+            for limb in result.limbs
+        ]
+    return orjson.dumps(body, option=orjson.OPT_SERIALIZE_NUMPY)

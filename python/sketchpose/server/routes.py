@@ -1,0 +1,145 @@
+"""The FastAPI application: the JSON API under ``/api`` and the built web app at ``/``.
+
+- ``GET  /api/health``           liveness and version
+- ``GET  /api/actors/default``   the default actor (``Actor.to_json()``) and its posable chains
+- ``POST /api/actors``           upload a rig file (multipart field ``file``: .bvh, .glb, .gltf)
+- ``POST /api/pose``             a v1 request in, the v1 response out
+- ``POST /api/export?format=``   a pose the page shows (``sketchpose-pose`` JSON) out as a
+                                 ``bvh``, ``glb`` or ``json`` file in the actor's own layout
+- ``GET  /api/demo``             the bundled drawing's request; ``/api/demo/texture.png`` its picture
+- ``GET  /api/openapi.json``     the OpenAPI description
+
+Security: the server never reads a path it is sent (``image.path`` is ignored and an actor
+is ``"default"`` or the id of an upload); request bodies are capped (50 MB by default);
+uploads are checked by suffix and content; errors follow :mod:`.errors`; every response
+carries a Content-Security-Policy that allows only this origin (:mod:`.middleware`).
+"""
+
+from __future__ import annotations
+
+import json
+from importlib import resources
+from pathlib import Path
+from typing import Annotated, Any
+
+from fastapi import FastAPI, File, Query, Request, UploadFile
+from fastapi.responses import FileResponse, HTMLResponse, Response
+from fastapi.staticfiles import StaticFiles
+from starlette.concurrency import run_in_threadpool
+from starlette.types import ASGIApp
+
+from .. import __version__
+from ..api import Actor, pose
+from ..demo import DEMO_DIR
+from ..request import parse_request
+from . import exports
+from .actors import ActorStore, actor_json, read_upload
+from .errors import ApiError, add_error_handlers
+from .middleware import Guard
+from .openapi import POSE_REQUEST_BODY, add_request_schema
+from .responses import JSONBytes, pose_body
+
+__all__ = ["DEFAULT_MAX_UPLOAD_BYTES", "WEBAPP_DIR", "create_app"]
+
+DEFAULT_MAX_UPLOAD_BYTES = 50 * 1024 * 1024
+"""The largest request body accepted, uploads included."""
+
+WEBAPP_DIR = Path(str(resources.files("sketchpose") / "webapp"))
+"""The built web app (``web/``, built by vite into the package)."""
+
+
+def _require_json(request: Request) -> None:
+    kind = request.headers.get("content-type", "").split(";")[0].strip().lower()
+    if kind != "application/json":
+        raise ApiError(
+            415,
+            "UnsupportedMediaType",
+            "request",
+            f"expected Content-Type application/json, got {kind or 'none'!r}",
+        )
+
+
+def create_app(
+    *, max_upload_bytes: int = DEFAULT_MAX_UPLOAD_BYTES, webapp_dir: Path | None = None
+) -> ASGIApp:
+    """The ASGI application: the API under ``/api`` and the web app at ``/``."""
+    app = FastAPI(
+        title="sketchpose",
+        version=__version__,
+        description="Pose a rigged 3D character from marks on a 2D picture (request/response v1).",
+        openapi_url="/api/openapi.json",
+        docs_url=None,  # the interactive docs load scripts from a CDN; the JSON description stays
+        redoc_url=None,
+        default_response_class=JSONBytes,
+    )
+    add_error_handlers(app)
+    actors = ActorStore(Actor.default())
+
+    # FastAPI runs a plain `def` endpoint in its thread pool and an `async def` one on the
+    # event loop. Parsing files (uploads, exports) goes to the pool; a pose, about 0.1 ms,
+    # is answered on the loop, where the hop to a thread would cost more than the solve.
+
+    @app.get("/api/health")
+    async def health() -> dict[str, str]:
+        return {"status": "ok", "version": __version__}
+
+    @app.get("/api/actors/default")
+    def default_actor() -> dict[str, Any]:
+        return actor_json(actors.default)
+
+    @app.post("/api/actors", status_code=201)
+    def upload_actor(
+        file: Annotated[UploadFile, File(description="a .bvh, .glb or .gltf rig")],
+    ) -> dict[str, Any]:
+        actor = read_upload(file.filename or "upload", file.file)
+        return {"id": actors.add(actor), "actor": actor_json(actor)}
+
+    @app.post("/api/pose", openapi_extra={"requestBody": POSE_REQUEST_BODY})
+    async def pose_request(
+        request: Request,
+        limb_poses: Annotated[
+            bool, Query(description="also return each limb solution's chain rotations (outside v1)")
+        ] = False,
+        view: Annotated[
+            int, Query(ge=0, description="0: the chosen orientation; 1: its (depth-mirrored) alternative")
+        ] = 0,
+    ) -> Response:
+        _require_json(request)
+        req = parse_request(await request.body())
+        result = pose(actors.get(req.actor), req, view=view)
+        return Response(pose_body(result, limb_poses), media_type="application/json")
+
+    @app.post("/api/export")
+    async def export_pose(
+        request: Request,
+        asked: Annotated[str, Query(alias="format", description="bvh, glb or json")] = "bvh",
+    ) -> Response:
+        fmt = exports.check_format(asked)
+        _require_json(request)
+        content = await run_in_threadpool(exports.export, actors, await request.body(), fmt)
+        headers = {"Content-Disposition": f'attachment; filename="pose.{fmt}"'}
+        return Response(content, media_type=exports.EXPORT_TYPES[fmt], headers=headers)
+
+    @app.get("/api/demo")
+    def demo() -> dict[str, Any]:
+        request = json.loads((DEMO_DIR / "request.json").read_text())
+        return {"request": request, "image": "/api/demo/texture.png"}
+
+    @app.get("/api/demo/texture.png", response_class=FileResponse)
+    def demo_texture() -> FileResponse:
+        return FileResponse(DEMO_DIR / "texture.png", media_type="image/png")
+
+    static = webapp_dir or WEBAPP_DIR
+    if (static / "index.html").is_file():
+        app.mount("/", StaticFiles(directory=static, html=True), name="webapp")
+    else:
+
+        @app.get("/", response_class=HTMLResponse, include_in_schema=False)
+        def not_built() -> str:
+            return (
+                "<!doctype html><title>sketchpose</title><p>The web app is not built into this "
+                "package. Run <code>make install</code> in the source tree; the API is under /api.</p>"
+            )
+
+    add_request_schema(app)
+    return Guard(app, max_upload_bytes)

@@ -1,0 +1,53 @@
+"""The server run for a test: in a thread of this process or as ``sketchpose serve``."""
+
+from __future__ import annotations
+
+import contextlib
+import re
+import subprocess
+import sys
+import threading
+from collections.abc import Iterator
+
+import uvicorn
+from starlette.types import ASGIApp
+
+from sketchpose.server import bind, create_app, url_of
+
+
+@contextlib.contextmanager
+def serve_in_thread(app: ASGIApp | None = None, host: str = "127.0.0.1", port: int = 0) -> Iterator[str]:
+    """Runs ``app`` on uvicorn in a background thread; yields its URL (port 0: any free port)."""
+    sock = bind(host, port)
+    server = uvicorn.Server(uvicorn.Config(app or create_app(), log_level="warning", lifespan="off"))
+    thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, daemon=True)
+    thread.start()
+    try:
+        while not server.started:
+            if not thread.is_alive():
+                raise RuntimeError("the server did not start")
+            threading.Event().wait(0.01)
+        yield url_of(sock)
+    finally:
+        server.should_exit = True
+        thread.join(timeout=10)
+        sock.close()
+
+
+@contextlib.contextmanager
+def serve_in_process() -> Iterator[str]:
+    """``sketchpose serve --port 0`` as a user runs it, in a child process (so that clients
+    in this one do not share its GIL); yields the URL it prints."""
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "sketchpose", "serve", "--port", "0"], stdout=subprocess.PIPE, text=True
+    )
+    try:
+        assert proc.stdout is not None
+        line = proc.stdout.readline()
+        match = re.search(r"http://127\.0\.0\.1:\d+/", line)
+        if not match:
+            raise RuntimeError(f"sketchpose serve printed {line!r}")
+        yield match.group(0)
+    finally:
+        proc.terminate()
+        proc.wait(timeout=30)

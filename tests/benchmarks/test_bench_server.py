@@ -2,8 +2,9 @@
 (pytest-benchmark; off by default, ``make bench`` turns it on).
 
 - one client on a persistent connection (``httpx.Client``) posting the demo request: the
-  latency a dragging page sees; the in-process ``sp.pose`` of the same request is timed
-  beside it in test_bench_api.py, so the difference is the HTTP stack;
+  latency a dragging page sees. Two baselines in the same run: the same client against a
+  server that answers at once with canned bytes of the response's size (the floor of
+  httpx and loopback), and, in test_bench_api.py, ``sp.pose`` in process;
 - 50 concurrent clients sending 2,000 requests: every answer a 200 with a pose, the
   percentiles written to out/server-load.json (reported, not asserted).
 """
@@ -18,7 +19,7 @@ from pathlib import Path
 import httpx
 import pytest
 from support.load import percentile, post_concurrently
-from support.servers import serve_in_process
+from support.servers import serve_canned, serve_in_process
 
 import sketchpose as sp
 
@@ -40,23 +41,33 @@ def _demo_body(solutions: int | None = None) -> bytes:
     return json.dumps(request).encode()
 
 
-def test_pose_over_http_one_client(benchmark, report_p95, server: str) -> None:
-    body = _demo_body()
-    with httpx.Client(base_url=server, timeout=30.0) as client:
+def _time_posts(benchmark, url: str, body: bytes) -> httpx.Response:
+    with httpx.Client(base_url=url, timeout=30.0) as client:
 
         def post() -> httpx.Response:
             return client.post("/api/pose", content=body, headers=JSON)
 
         for _ in range(200):  # warm the connection, the server's caches and the allocator
             post()
-        r = benchmark.pedantic(post, rounds=3000, iterations=1)
+        return benchmark.pedantic(post, rounds=3000, iterations=1)
+
+
+def test_pose_over_http_one_client(benchmark, report_p95, server: str) -> None:
+    r = _time_posts(benchmark, server, _demo_body())
     assert r.status_code == 200 and r.json()["solutions"]
+
+
+def test_canned_answer_over_http_one_client(benchmark, report_p95, server: str) -> None:
+    size = len(httpx.post(server + "api/pose", content=_demo_body(), headers=JSON).content)
+    with serve_canned(size) as canned:
+        r = _time_posts(benchmark, canned, _demo_body())
+    assert r.status_code == 200 and len(r.content) == size
 
 
 CLIENTS, REQUESTS = 50, 2000
 
 
-def test_fifty_clients_two_thousand_requests(benchmark, server: str) -> None:
+def test_fifty_clients_two_thousand_requests(benchmark, capsys, server: str) -> None:
     if benchmark.disabled:
         pytest.skip("a load run: make bench runs it (tests/python/test_server_load.py is its small twin)")
     body = _demo_body(solutions=1)
@@ -84,4 +95,5 @@ def test_fifty_clients_two_thousand_requests(benchmark, server: str) -> None:
     out = ROOT / "out"
     out.mkdir(exist_ok=True)
     (out / "server-load.json").write_text(json.dumps(report, indent=1))
-    print(f"\nload: {report}")
+    with capsys.disabled():
+        print(f"\nload: {report}")

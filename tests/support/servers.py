@@ -1,4 +1,5 @@
-"""The server run for a test: in a thread of this process or as ``sketchpose serve``."""
+"""The server run for a test: in a thread of this process or as ``sketchpose serve``; and
+a canned-answer server, the floor the benchmarks time beside it."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import subprocess
 import sys
 import threading
 from collections.abc import Iterator
+from pathlib import Path
 
 import uvicorn
 from starlette.types import ASGIApp
@@ -38,15 +40,27 @@ def serve_in_thread(app: ASGIApp | None = None, host: str = "127.0.0.1", port: i
 def serve_in_process() -> Iterator[str]:
     """``sketchpose serve --port 0`` as a user runs it, in a child process (so that clients
     in this one do not share its GIL); yields the URL it prints."""
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "sketchpose", "serve", "--port", "0"], stdout=subprocess.PIPE, text=True
-    )
+    with _child([sys.executable, "-m", "sketchpose", "serve", "--port", "0"]) as url:
+        yield url
+
+
+@contextlib.contextmanager
+def serve_canned(size: int) -> Iterator[str]:
+    """support/canned.py in a child process: every request answered at once with ``size``
+    bytes; yields its URL."""
+    with _child([sys.executable, str(Path(__file__).with_name("canned.py")), str(size)]) as url:
+        yield url
+
+
+@contextlib.contextmanager
+def _child(command: list[str]) -> Iterator[str]:
+    proc = subprocess.Popen(command, stdout=subprocess.PIPE, text=True)
     try:
         assert proc.stdout is not None
         line = proc.stdout.readline()
         match = re.search(r"http://127\.0\.0\.1:\d+/", line)
         if not match:
-            raise RuntimeError(f"sketchpose serve printed {line!r}")
+            raise RuntimeError(f"{command[1:]} printed {line!r}")
         yield match.group(0)
     finally:
         proc.terminate()

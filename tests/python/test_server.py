@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import copy
 import io
 import json
@@ -21,7 +22,7 @@ from scipy.spatial.transform import Rotation
 from support.servers import serve_in_thread
 
 import sketchpose as sp
-from sketchpose.server import DEFAULT_MAX_UPLOAD_BYTES, create_app
+from sketchpose.server import DEFAULT_MAX_UPLOAD_BYTES, create_app, exports, routes
 
 RIGS = Path(__file__).resolve().parents[2] / "testdata" / "rigs"
 
@@ -438,6 +439,44 @@ def test_over_uvicorn_a_defect_is_answered_and_logged_once(
             logging.getLogger("uvicorn.error").removeHandler(handler)
     assert [r.levelname for r in uvicorn_errors] == []
     assert sum(request_id in r.getMessage() for r in caplog.records) == 1
+
+
+def _on_the_event_loop() -> bool:
+    try:
+        asyncio.get_running_loop()
+    except RuntimeError:  # a worker thread of the pool has no running loop
+        return False
+    return True
+
+
+def _export_pose(client: TestClient, request_json: dict) -> Any:
+    joints = client.post("/api/pose", json=request_json).json()["solutions"][0]["joints"]
+    doc = {"format": "sketchpose-pose", "version": 1, "actor": "default", "joints": joints}
+    return client.post("/api/export?format=bvh", json=doc)
+
+
+@pytest.mark.parametrize(
+    ("owner", "name", "send", "on_loop"),
+    [
+        pytest.param(routes, "pose", _post_pose, True, id="pose"),  # ~0.1 ms: a thread hop costs more
+        pytest.param(sp.Actor, "load", _upload_rig, False, id="upload"),  # parsing a file
+        pytest.param(exports, "export_bvh", _export_pose, False, id="export"),  # writing one
+    ],
+)
+def test_poses_are_answered_on_the_event_loop_and_files_parsed_in_the_pool(
+    monkeypatch: pytest.MonkeyPatch, request_json: dict, owner: Any, name: str, send: Any, on_loop: bool
+) -> None:
+    original = getattr(owner, name)
+    seen: list[bool] = []
+
+    def recording(*args: Any, **kwargs: Any) -> Any:
+        seen.append(_on_the_event_loop())
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(owner, name, recording)
+    r = send(TestClient(create_app()), request_json)
+    assert r.status_code in (200, 201), r.text
+    assert seen == [on_loop]
 
 
 def test_missing_upload_field(client: TestClient) -> None:

@@ -51,7 +51,7 @@ format: ## Format Rust and Python
 	$(VENV)/bin/ruff format python tests testdata
 	$(VENV)/bin/ruff check --fix python tests testdata
 
-bench: install ## Criterion benchmarks and the Python API benchmark
+bench: install ## Criterion benchmarks, the Python API and the HTTP server benchmarks (load run included)
 	cargo bench -p sketchpose-core --bench posing
 	$(PY) -m pytest -q tests/benchmarks --benchmark-enable
 

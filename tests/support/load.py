@@ -4,6 +4,7 @@ twin in the unit suite."""
 from __future__ import annotations
 
 import asyncio
+import ssl
 import time
 
 import httpx
@@ -13,10 +14,12 @@ async def _post_all(url: str, body: bytes, clients: int, requests: int) -> tuple
     latencies: list[float] = []
     failures: list[str] = []
     todo = iter(range(requests))  # shared: each client takes the next request
-    limits = httpx.Limits(max_connections=clients)
-    async with httpx.AsyncClient(base_url=url, timeout=60.0, limits=limits) as client:
+    tls = ssl.create_default_context()  # unused on http://, but each client would load one
 
-        async def one_client() -> None:
+    async def one_client() -> None:
+        # A pool of its own for each client: httpcore's pool scans all its connections for
+        # every request, and one pool of 50 costs more CPU than the server does.
+        async with httpx.AsyncClient(base_url=url, timeout=60.0, verify=tls) as client:
             for _ in todo:
                 t0 = time.perf_counter()
                 r = await client.post("/api/pose", content=body, headers={"content-type": "application/json"})
@@ -24,7 +27,7 @@ async def _post_all(url: str, body: bytes, clients: int, requests: int) -> tuple
                 if r.status_code != 200 or len(r.json()["solutions"]) == 0:
                     failures.append(f"{r.status_code}: {r.text[:200]}")
 
-        await asyncio.wait_for(asyncio.gather(*(one_client() for _ in range(clients))), timeout=600)
+    await asyncio.wait_for(asyncio.gather(*(one_client() for _ in range(clients))), timeout=600)
     return latencies, failures
 
 

@@ -1,6 +1,6 @@
 """The Python API: orient an actor to torso marks and pose its limbs, with typed results.
 
-``pose(actor, request).to_response()`` is exactly what ``sketchpose pose`` writes as
+``pose(actor, request).to_json()`` is exactly what ``sketchpose pose`` writes as
 ``result.json`` (``docs/request-v1.md``).
 """
 

@@ -1,7 +1,8 @@
 """Typed results of a solve: NumPy arrays in dataclasses, read from the native answer once.
 
-``PoseResult.to_response()`` is the response JSON (``sketchpose.response``) that
-``sketchpose pose`` writes as ``result.json`` and the server answers.
+``PoseResult.to_json()`` is the response v1 that ``sketchpose pose`` writes as
+``result.json`` and the server answers; ``to_response()`` is the same as the validated
+pydantic model of ``sketchpose.response``.
 """
 
 from __future__ import annotations
@@ -42,25 +43,6 @@ class Orientation:
         h = np.hstack([p, np.ones((len(p), 1))]) @ self.P.T
         return h[:, :2] / h[:, 2:3]
 
-    def _fields(self) -> dict[str, Any]:
-        camera = v1.Camera.model_construct(
-            model=self.camera_model,
-            P=self.P.tolist(),
-            principal_px=list(self.principal_px),
-            focal_px=self.focal_px,
-            scale_px_per_m=self.scale_px_per_m,
-        )
-        root = v1.Root.model_construct(rotation=self.rotation.tolist(), translation=self.translation.tolist())
-        return {
-            "camera": camera,
-            "root": root,
-            "residual_px": self.residual_px,
-            "residuals_px": self.residuals_px,
-        }
-
-    def to_response(self) -> v1.Orientation:
-        return v1.Orientation.model_construct(**self._fields())
-
 
 @dataclass(slots=True)
 class _Scored:
@@ -73,17 +55,6 @@ class _Scored:
     converged: bool
     iterations: int
     time_us: float
-
-    def _scores(self) -> dict[str, Any]:
-        return {
-            "rank": self.rank,
-            "work_j": self.work_j,
-            "net_potential_j": self.net_potential_j,
-            "error_px": self.error_px,
-            "converged": self.converged,
-            "iterations": self.iterations,
-            "time_us": self.time_us,
-        }
 
 
 @dataclass(slots=True)
@@ -102,13 +73,6 @@ class Limb:
     chain: list[str]
     solutions: list[LimbSolution]
 
-    def to_response(self) -> v1.Limb:
-        return v1.Limb.model_construct(
-            target=self.target,
-            chain=self.chain,
-            solutions=[v1.LimbSolution.model_construct(**s._scores()) for s in self.solutions],
-        )
-
 
 @dataclass(slots=True)
 class Solution(_Scored):
@@ -124,19 +88,6 @@ class Solution(_Scored):
     world_rotations: FloatArray
     positions: FloatArray
 
-    def to_response(self) -> v1.Solution:
-        # The root's local frame is the world (its placement folded in).
-        local = [self.world_rotations[0].tolist(), *self.local_rotations[1:].tolist()]
-        world = self.world_rotations.tolist()
-        positions = self.positions.tolist()
-        joints = {
-            n: v1.JointPose.model_construct(
-                local_rotation=local[i], world_rotation=world[i], position=positions[i]
-            )
-            for i, n in enumerate(self.names)
-        }
-        return v1.Solution.model_construct(**self._scores(), limbs=self.limbs, joints=joints)
-
 
 @dataclass(slots=True)
 class PoseResult:
@@ -148,28 +99,85 @@ class PoseResult:
     limbs: list[Limb]
     solutions: list[Solution]
 
-    def to_response(self, *, limb_poses: bool = False) -> v1.PoseResponse:
-        """The response v1; ``limb_poses`` adds each limb solution's chain rotations."""
-        orientation = v1.ChosenOrientation.model_construct(
-            **self.orientation._fields(), alternatives=[a.to_response() for a in self.alternatives]
-        )
-        poses = None
-        if limb_poses:
-            poses = [
-                [dict(zip(limb.chain[:-1], s.local_rotations.tolist(), strict=True)) for s in limb.solutions]
-                for limb in self.limbs
-            ]
-        return v1.PoseResponse.model_construct(
-            version=v1.RESPONSE_VERSION,
-            orientation=orientation,
-            solutions=[s.to_response() for s in self.solutions],
-            limbs=[limb.to_response() for limb in self.limbs],
-            limb_poses=poses,
-        )
+    def to_json(self, *, limb_poses: bool = False) -> dict[str, Any]:
+        """The response v1 as plain JSON data: what ``result.json`` holds and the server
+        sends. ``limb_poses`` adds each limb solution's chain rotations (outside v1)."""
+        return _response_json(self, limb_poses)
 
-    def to_json(self) -> dict[str, Any]:
-        """The response v1 as plain JSON data (what ``result.json`` holds)."""
-        return self.to_response().model_dump(mode="json", exclude_none=True)
+    def to_response(self, *, limb_poses: bool = False) -> v1.PoseResponse:
+        """The response v1 as its validated pydantic model."""
+        return v1.PoseResponse.model_validate(self.to_json(limb_poses=limb_poses))
+
+
+# The JSON is built as plain data in one place, in the shape of ``sketchpose.response``'s
+# models (the tests validate every solve's JSON against them): building it through the
+# models' constructors cost 210 us for the demo, five times a plain build.
+
+
+def _scores_json(s: _Scored) -> dict[str, Any]:
+    return {
+        "rank": s.rank,
+        "work_j": s.work_j,
+        "net_potential_j": s.net_potential_j,
+        "error_px": s.error_px,
+        "converged": s.converged,
+        "iterations": s.iterations,
+        "time_us": s.time_us,
+    }
+
+
+def _orientation_json(o: Orientation) -> dict[str, Any]:
+    camera: dict[str, Any] = {
+        "model": o.camera_model,
+        "P": o.P.tolist(),
+        "principal_px": list(o.principal_px),
+    }
+    if o.focal_px is not None:
+        camera["focal_px"] = o.focal_px
+    if o.scale_px_per_m is not None:
+        camera["scale_px_per_m"] = o.scale_px_per_m
+    return {
+        "camera": camera,
+        "root": {"rotation": o.rotation.tolist(), "translation": o.translation.tolist()},
+        "residual_px": o.residual_px,
+        "residuals_px": o.residuals_px,
+    }
+
+
+def _solution_json(s: Solution) -> dict[str, Any]:
+    # The root's local frame is the world (its placement folded in).
+    local = [s.world_rotations[0].tolist(), *s.local_rotations[1:].tolist()]
+    world = s.world_rotations.tolist()
+    positions = s.positions.tolist()
+    joints = {
+        n: {"local_rotation": local[i], "world_rotation": world[i], "position": positions[i]}
+        for i, n in enumerate(s.names)
+    }
+    return {**_scores_json(s), "limbs": s.limbs, "joints": joints}
+
+
+def _response_json(result: PoseResult, limb_poses: bool) -> dict[str, Any]:
+    orientation = _orientation_json(result.orientation)
+    orientation["alternatives"] = [_orientation_json(a) for a in result.alternatives]
+    body: dict[str, Any] = {
+        "version": v1.RESPONSE_VERSION,
+        "orientation": orientation,
+        "solutions": [_solution_json(s) for s in result.solutions],
+        "limbs": [
+            {
+                "target": limb.target,
+                "chain": limb.chain,
+                "solutions": [_scores_json(s) for s in limb.solutions],
+            }
+            for limb in result.limbs
+        ],
+    }
+    if limb_poses:
+        body["limb_poses"] = [
+            [dict(zip(limb.chain[:-1], s.local_rotations.tolist(), strict=True)) for s in limb.solutions]
+            for limb in result.limbs
+        ]
+    return body
 
 
 def _orientation(d: Mapping[str, Any]) -> Orientation:

@@ -80,8 +80,7 @@ def test_world_rotations_compose_from_local_ones(actor, demo_result):
             ]
         )
 
-    s = demo_result.solutions[0]
-    joints = s.to_response().model_dump()["joints"]
+    joints = demo_result.to_json()["solutions"][0]["joints"]
     for i, name in enumerate(actor.names):
         p = actor.parents[i]
         if p is None:

@@ -173,7 +173,9 @@ def test_a_solve_serialises_to_a_valid_response(actor) -> None:
         d["solutions"][0]["joints"][actor.names[0]]["position"] == result.solutions[0].positions[0].tolist()
     )
     assert d["orientation"]["residual_px"] == result.orientation.residual_px
-    with_poses = result.to_response(limb_poses=True).model_dump(mode="json", exclude_none=True)
+    # The plain JSON is exactly what the models make of it: nothing dropped or renamed.
+    assert result.to_response().model_dump(mode="json", exclude_none=True) == d
+    with_poses = result.to_json(limb_poses=True)
     check_response(with_poses, request=req)
     first = with_poses["limb_poses"][0][0]
     limb = result.limbs[0]

@@ -1,1 +1,2 @@
-"""Helpers shared by the test suites (importable as ``support`` via pytest's pythonpath)."""
+"""Test machinery shared by tests/python, tests/e2e and tests/benchmarks (importable as
+``support``: pyproject's pytest ``pythonpath`` puts tests/ on the path)."""

@@ -21,7 +21,8 @@ pub(crate) fn vector3(v: Vec<f64>, what: &str) -> PyResult<Vector3<f64>> {
 
 /// A unit quaternion from `[x, y, z, w]`; must be finite and non-zero (it is normalised).
 pub(crate) fn quaternion(v: &[f64], what: &str) -> PyResult<UnitQuaternion<f64>> {
-    let xyzw = <[f64; 4]>::try_from(v).map_err(|_| invalid_skeleton(format!("{what} must be [x, y, z, w]")))?;
+    let xyzw = <[f64; 4]>::try_from(v)
+        .map_err(|_| invalid_skeleton(format!("{what} must be [x, y, z, w]")))?;
     unit_quaternion(xyzw)
         .ok_or_else(|| invalid_skeleton(format!("{what} must be a finite, non-zero quaternion")))
 }
@@ -54,7 +55,8 @@ pub(crate) fn xyzw(q: &UnitQuaternion<f64>) -> [f64; 4] {
 }
 
 pub(crate) fn unit(v: Vec<f64>, what: &str) -> PyResult<Unit<Vector3<f64>>> {
-    Unit::try_new(vector3(v, what)?, 1e-12).ok_or_else(|| invalid_skeleton(format!("{what} must be non-zero")))
+    Unit::try_new(vector3(v, what)?, 1e-12)
+        .ok_or_else(|| invalid_skeleton(format!("{what} must be non-zero")))
 }
 
 fn pair(v: Vec<f64>, what: &str) -> PyResult<[f64; 2]> {
@@ -183,7 +185,9 @@ impl PySkeleton {
     /// The rotating joints of the limb that moves `effector`, root first.
     fn chain(&self, effector: usize) -> PyResult<Vec<usize>> {
         if effector >= self.inner.len() {
-            return Err(invalid_skeleton(format!("joint index {effector} does not exist")));
+            return Err(invalid_skeleton(format!(
+                "joint index {effector} does not exist"
+            )));
         }
         Ok(core::Chain::for_effector(&self.inner, effector, "joint")
             .map_err(PyCoreError)?

@@ -121,7 +121,9 @@ def test_view_1_poses_in_the_alternative(client: TestClient, request_json: dict)
     assert v1["root"] == v0["alternatives"][0]["root"]
     assert v1["alternatives"][0]["root"] == v0["root"]
     _error(client.post("/api/pose?view=7", json=request_json), 400, "view", "no view 7")
-    _error(client.post("/api/pose?view=-1", json=request_json), 422, "view")
+    _error(client.post("/api/pose?view=-1", json=request_json), 400, "view", "must be an integer")
+    _error(client.post("/api/pose?limb_poses=maybe", json=request_json), 400, "limb_poses")
+    _error(client.post("/api/pose?viw=1", json=request_json), 400, "viw", "unknown query parameter")
 
 
 def test_image_path_is_never_read(client: TestClient, request_json: dict) -> None:

@@ -37,7 +37,7 @@ from . import exports
 from .actors import ActorStore, actor_json, read_upload
 from .errors import ApiError, add_error_handlers
 from .middleware import Guard
-from .openapi import POSE_OPENAPI, add_pose_schemas
+from .openapi import POSE_OPENAPI, add_pose_schemas, pose_query
 from .responses import JSONBytes, pose_body
 
 __all__ = ["DEFAULT_MAX_UPLOAD_BYTES", "WEBAPP_DIR", "create_app"]
@@ -96,15 +96,10 @@ def create_app(
         return {"id": actors.add(actor), "actor": actor_json(actor)}
 
     @app.post("/api/pose", openapi_extra=POSE_OPENAPI)
-    async def pose_request(
-        request: Request,
-        limb_poses: Annotated[
-            bool, Query(description="also return each limb solution's chain rotations (outside v1)")
-        ] = False,
-        view: Annotated[
-            int, Query(ge=0, description="0: the chosen orientation; 1: its (depth-mirrored) alternative")
-        ] = 0,
-    ) -> Response:
+    async def pose_request(request: Request) -> Response:
+        # The query is read here, not through FastAPI's parameters, whose resolution cost
+        # more per request than the pose (POSE_OPENAPI describes them).
+        limb_poses, view = pose_query(request.query_params)
         _require_json(request)
         req = parse_request(await request.body())
         result = pose(actors.get(req.actor), req, view=view)

@@ -4,6 +4,7 @@ twin in the unit suite."""
 from __future__ import annotations
 
 import asyncio
+import concurrent.futures
 import ssl
 import time
 
@@ -33,7 +34,10 @@ async def _post_all(url: str, body: bytes, clients: int, requests: int) -> tuple
 
 def post_concurrently(url: str, body: bytes, clients: int, requests: int) -> tuple[list[float], list[str]]:
     """Each request's latency (s) and a line for each answer that is not a 200 with a pose."""
-    return asyncio.run(_post_all(url, body, clients, requests))
+    # In a thread of its own: a test run that drove a browser (playwright's sync API) leaves
+    # an event loop running in this one, where asyncio.run refuses to start.
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+        return pool.submit(asyncio.run, _post_all(url, body, clients, requests)).result()
 
 
 def percentile(values: list[float], q: float) -> float:

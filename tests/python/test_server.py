@@ -67,6 +67,7 @@ def test_health_and_openapi(client: TestClient) -> None:
     assert {"version", "image", "orient"} <= set(request["required"])
     # The answer's schema is the response models': it names what a response must hold.
     answer = spec["paths"]["/api/pose"]["post"]["responses"]["200"]["content"]["application/json"]["schema"]
+    assert set(answer) == {"$ref"}, answer
     response = spec["components"]["schemas"][answer["$ref"].rsplit("/", 1)[1]]
     assert set(response["required"]) == {"version", "orientation", "solutions", "limbs"}
     assert "limb_poses" in response["properties"]

@@ -67,6 +67,9 @@ def add_pose_schemas(app: FastAPI) -> None:
     def openapi() -> dict[str, Any]:
         described = plain_openapi()  # cached by FastAPI; adding the models is idempotent
         described["components"].setdefault("schemas", {}).update(defs)
+        # FastAPI merges openapi_extra into its own guess of the answer (a string); the
+        # answer is exactly the response model.
+        described["paths"]["/api/pose"]["post"]["responses"]["200"] = POSE_OPENAPI["responses"]["200"]
         return described
 
     app.openapi = openapi  # type: ignore[method-assign]

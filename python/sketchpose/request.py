@@ -40,6 +40,7 @@ from .errors import (
     MarkOutsideImageError,
     RequestError,
     TooFewMarksError,
+    did_you_mean,
 )
 
 __all__ = [
@@ -125,7 +126,7 @@ class Camera(BaseModel):
     @classmethod
     def _known_model(cls, value: Any) -> Any:
         if value not in CAMERA_MODELS or not isinstance(value, str):
-            raise fail(f"unknown camera model {show(value)}; expected {or_list(CAMERA_MODELS)}")
+            raise fail(_unknown(value, CAMERA_MODELS, "camera model"))
         return value
 
     @model_validator(mode="after")
@@ -182,6 +183,13 @@ class Target(Mark):
                     f"via[{i}].joint",
                 )
         return self
+
+
+def _unknown(value: Any, known: Sequence[str], what: str) -> str:
+    """The "did you mean" line for a name, or the choices for anything that is not one."""
+    if isinstance(value, str):
+        return did_you_mean(value[:60], known, what)
+    return f"unknown {what} {show(value)}; expected {or_list(known)}"
 
 
 def _check_distinct(marks: Sequence[Mark], what: str, name: str) -> None:
@@ -261,7 +269,7 @@ class PoseRequest(BaseModel):
     @classmethod
     def _known_method(cls, value: Any) -> Any:
         if value not in METHODS or not isinstance(value, str):
-            raise fail(f"unknown method {show(value)}; expected {or_list(METHODS)}")
+            raise fail(_unknown(value, METHODS, "method"))
         return value
 
     @model_validator(mode="after")

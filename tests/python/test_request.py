@@ -191,7 +191,9 @@ ERROR_CASES = [
     (lambda d: d["orient"][2].update(via=[]), "orient[2].via", "unknown field"),
     (lambda d: d.update(camera={"model": "fisheye"}), "camera.model",
      ("camera.model: unknown camera model 'fisheye'; "
-      "expected 'weak-perspective' or 'perspective'")),
+      "expected one of 'weak-perspective', 'perspective'")),
+    (lambda d: d.update(camera={"model": "perspectve"}), "camera.model",
+     "camera.model: unknown camera model 'perspectve'; did you mean 'perspective'?"),
     (lambda d: d.update(camera={"model": "perspective"}), "camera.focal_px", "is required"),
     (lambda d: d.update(camera={"model": "perspective", "focal_px": 0}), "camera.focal_px",
      "must be > 0"),
@@ -203,8 +205,11 @@ ERROR_CASES = [
     (lambda d: d.update(camera={"fov": 60}), "camera.fov", "unknown field"),
     (lambda d: d.update(camera="perspective"), "camera", "must be an object"),
     (lambda d: d.update(method="magic"), "method",
-     "method: unknown method 'magic'; expected 'posechain', 'jacobian', 'closest-point', "
-     "'closest-point-jacobian', 'ccd' or 'fabrik'"),
+     "method: unknown method 'magic'; expected one of 'posechain', 'jacobian', 'closest-point', "
+     "'closest-point-jacobian', 'ccd', 'fabrik'"),
+    (lambda d: d.update(method="posechian"), "method",
+     "method: unknown method 'posechian'; did you mean 'posechain'?"),
+    (lambda d: d.update(method=3), "method", "method: unknown method 3; expected 'posechain', "),
     (lambda d: d.update(solutions=0), "solutions", "solutions: must be between 1 and 32, got 0"),
     (lambda d: d.update(solutions=33), "solutions", "must be between 1 and 32, got 33"),
     (lambda d: d.update(solutions=2.0), "solutions", "must be an integer"),

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from ..actor import Actor
+from ..errors import did_you_mean
 from ..rigs.export import FORMATS, Posed, export_bvh, export_pose_json
 from .actors import ActorStore
 from .errors import ApiError
@@ -21,9 +22,7 @@ EXPORT_TYPES = {"bvh": "text/plain; charset=utf-8", "glb": "model/gltf-binary", 
 def check_format(asked: str) -> str:
     fmt = asked.lower()
     if fmt not in FORMATS:
-        raise ApiError(
-            400, "UnknownFormat", "format", f"unknown format {asked!r}; expected {', '.join(FORMATS)}"
-        )
+        raise ApiError(400, "UnknownFormat", "format", did_you_mean(asked[:60], FORMATS, "format"))
     return fmt
 
 

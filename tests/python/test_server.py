@@ -650,7 +650,9 @@ _JSON_HEADERS = {"content-type": "application/json"}
 
 
 def test_export_format_body_and_content_type_are_checked(client: TestClient, posed_demo: dict) -> None:
-    _error(client.post("/api/export?format=fbx", json=posed_demo), 400, "format", "fbx", "'bvh', 'glb', 'json'")
+    _error(
+        client.post("/api/export?format=fbx", json=posed_demo), 400, "format", "fbx", "'bvh', 'glb', 'json'"
+    )
     _error(client.post("/api/export?format=blv", json=posed_demo), 400, "format", "did you mean 'bvh'?")
     _error(client.post("/api/export", content=b"{", headers=_JSON_HEADERS), 400, "not JSON")
     _error(

@@ -177,13 +177,24 @@ def _read_request(path: Path) -> PoseRequest:
     return parse_request(text)
 
 
-def _image_for(req: PoseRequest, base: Path) -> Path | None:
+MAX_IMAGE_BYTES = 100 * 10**6
+"""The largest picture ``image.path`` may name."""
+
+
+def _image_for(req: PoseRequest, base: Path, outside_ok: bool = False) -> Path | None:
+    """The request's picture: inside the request file's folder (after resolving links)
+    unless ``outside_ok``, and a regular file of at most ``MAX_IMAGE_BYTES``, all checked
+    before it is opened: a request file cannot make the CLI read any file of the user's."""
+    from .local_file import local_file
+
     if req.image.path is None:
         return None
-    image = (base / req.image.path).resolve()
-    if not image.is_file():
-        _fail(f"image.path: {req.image.path} does not exist (relative to {base})")
-    return image
+    try:
+        return local_file(
+            base, req.image.path, limit=MAX_IMAGE_BYTES, outside_ok=outside_ok, how="--allow-image-outside"
+        )
+    except ValueError as e:
+        raise InputError("image.path", str(e)) from None
 
 
 def _actor_for(req: PoseRequest, base: Path) -> Actor:
@@ -197,12 +208,17 @@ def _actor_for(req: PoseRequest, base: Path) -> Actor:
 
 
 def _run(
-    req: PoseRequest, base: Path, out: Path, actor: Actor | None = None, formats: Sequence[str] = ()
+    req: PoseRequest,
+    base: Path,
+    out: Path,
+    actor: Actor | None = None,
+    formats: Sequence[str] = (),
+    image_outside_ok: bool = False,
 ) -> None:
     from .api import pose
 
     actor = actor or _actor_for(req, base)
-    image = _image_for(req, base)
+    image = _image_for(req, base, image_outside_ok)
     result = pose(actor, req)
     written = write_outputs(result, req, actor, out, image, formats)
     print(_table(result))
@@ -220,7 +236,13 @@ def _cmd_demo(args: argparse.Namespace) -> None:
 
 def _cmd_pose(args: argparse.Namespace) -> None:
     path = Path(args.request)
-    _run(_read_request(path), path.parent, Path(args.output), formats=args.format)
+    _run(
+        _read_request(path),
+        path.parent,
+        Path(args.output),
+        formats=args.format,
+        image_outside_ok=args.allow_image_outside,
+    )
 
 
 def _cmd_actor(args: argparse.Namespace) -> None:
@@ -460,6 +482,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("request", help="request JSON file (version 1)")
     p.add_argument("-o", "--output", required=True, help="output folder")
     _format_option(p)
+    p.add_argument(
+        "--allow-image-outside",
+        action="store_true",
+        help="read image.path even where it lies outside the request file's folder "
+        "(by default only a picture inside it, after resolving links, is read)",
+    )
     p.set_defaults(run=_cmd_pose)
 
     a = sub.add_parser(

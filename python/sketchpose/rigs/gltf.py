@@ -30,6 +30,7 @@ import pygltflib
 from scipy.spatial.transform import Rotation
 
 from ..errors import RigError
+from .gltf_uri import buffer_bytes
 from .rig import FloatArray, Rig
 
 if TYPE_CHECKING:
@@ -244,11 +245,10 @@ def _posed_copy(actor: Actor, pose: Posed) -> bytes:
     gltf = copy.deepcopy(rig.source)
     if len(gltf.buffers or []) > 1:
         raise RigError(f"{rig.path}: unsupported feature: writing a glTF with {len(gltf.buffers)} buffers")
-    if gltf.buffers and gltf.buffers[0].uri:  # a .gltf: its buffer (data URI or .bin file) into the GLB
-        try:
-            gltf.convert_buffers(pygltflib.BufferFormat.BINARYBLOB)
-        except Exception as e:  # pygltflib raises what reading the buffer meets
-            raise RigError(f"{rig.path}: cannot read its buffer '{gltf.buffers[0].uri[:60]}': {e}") from None
+    if gltf.buffers and gltf.buffers[0].uri:  # a .gltf: its buffer (a data URI or a .bin file) into the GLB
+        # Read by us, not pygltflib's convert_buffers, which opens any path (see gltf_uri).
+        where = f"{rig.path}: buffers[0].uri"
+        gltf.set_binary_blob(buffer_bytes(gltf.buffers[0].uri, Path(str(rig.path)).parent, where))
     blob = bytearray(gltf.binary_blob() or b"")
     if not gltf.buffers:
         gltf.buffers = [pygltflib.Buffer(byteLength=0)]

@@ -14,6 +14,7 @@ from typing import Any, BinaryIO
 from ..actor import Actor
 from ..errors import BadTargetError, InputError
 from ..rigs import RIG_EXTENSIONS
+from ..rigs.gltf_uri import embedded_only
 from ..rigs.roles import assign_roles
 from .errors import ApiError
 
@@ -125,7 +126,11 @@ def read_upload(name: str, file: BinaryIO) -> Actor:
             out.write(head)
             shutil.copyfileobj(file, out)
         try:
-            return Actor.load(str(path))
+            actor = Actor.load(str(path))
+            if actor.binding is not None and actor.binding.rig.kind == "gltf":
+                # Loading read no reference; exporting would follow them (see rigs/gltf_uri.py).
+                embedded_only(actor.binding.rig.source, str(path))
+            return actor
         except InputError as e:
             # The problem may name the private temp file; the user knows it by its name.
             problem = e.problem.replace(str(path), name)

@@ -45,7 +45,7 @@ def local_file(folder: Path, name: str, *, limit: int, outside_ok: bool = False,
         raise ValueError(f"{name!r} cannot be resolved ({getattr(e, 'strerror', None) or e})") from None
     if not outside_ok and not target.is_relative_to(base):
         allow = f" ({how} allows it)" if how else ""
-        raise ValueError(f"{name!r} is outside the folder {str(base)!r}; only files inside it are read{allow}")
+        raise ValueError(f"{name!r} is outside the folder {str(base)!r}; only files in it are read{allow}")
     try:
         st = target.stat()
     except FileNotFoundError:

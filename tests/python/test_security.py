@@ -116,7 +116,8 @@ def _upload_then_export(client: TestClient, name: str, data: bytes) -> list[Any]
 def test_an_uploaded_glb_never_reads_the_file_its_buffer_names(
     client: TestClient, secret: Path, target: str
 ) -> None:
-    uri = {"secret": str(secret), "../../secret": f"../../{secret.parent.name}/secret.bin"}.get(target, target)
+    uris = {"secret": str(secret), "../../secret": f"../../{secret.parent.name}/secret.bin"}
+    uri = uris.get(target, target)
     responses = _upload_then_export(client, "robot.glb", _robot_glb(buffer_uri=uri))
     markers = [SECRET]
     if target == "/etc/passwd":
@@ -130,7 +131,9 @@ def test_an_uploaded_glb_never_reads_the_file_its_buffer_names(
     assert error.get("field") in (None, "file")
 
 
-def test_an_uploaded_gltf_with_an_external_buffer_or_image_is_refused(client: TestClient, secret: Path) -> None:
+def test_an_uploaded_gltf_with_an_external_buffer_or_image_is_refused(
+    client: TestClient, secret: Path
+) -> None:
     gltf = pygltflib.GLTF2().load(str(ROBOT))
     gltf.buffers[0].uri = str(secret)
     gltf.set_binary_blob(None)
@@ -157,9 +160,8 @@ def test_an_uploaded_glb_with_embedded_data_still_exports(client: TestClient) ->
 def test_the_cli_never_follows_a_buffer_out_of_the_rig_folder(tmp_path: Path, secret: Path, how: str) -> None:
     folder = tmp_path / "rig"
     folder.mkdir()
-    uri = {"absolute": str(secret), "dotdot": f"../../{secret.parent.name}/secret.bin", "symlink": "link.bin"}[
-        how
-    ]
+    uris = {"absolute": str(secret), "dotdot": f"../../{secret.parent.name}/secret.bin"}
+    uri = uris.get(how, "link.bin")
     if how == "dotdot":  # the same file, reached from the rig's folder by ..
         assert (folder / uri).resolve() == secret.resolve()
     (folder / "link.bin").symlink_to(secret)

@@ -8,7 +8,6 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
-import shutil
 import sys
 import tempfile
 import traceback
@@ -103,6 +102,15 @@ def _marks(req: PoseRequest) -> list[dict[str, Any]]:
     return marks
 
 
+# The names of an output set: result.json, overlay.png, views.png, pose.<format>.
+_SET_NAMES = ("result.json", "overlay.png", "views.png")
+
+
+def _in_output_set(name: str) -> bool:
+    # FORMATS is read only for a pose.* name: `pose` without --format loads no rigs.
+    return name in _SET_NAMES or (name.startswith("pose.") and name[len("pose.") :] in FORMATS)
+
+
 def write_outputs(
     result: PoseResult,
     req: PoseRequest,
@@ -112,14 +120,25 @@ def write_outputs(
     formats: Sequence[str] = (),
 ) -> list[Path]:
     """Writes result.json, overlay.png, views.png and ``pose.<fmt>`` for each of
-    ``formats`` (the best solution) into ``out``: all are rendered into a scratch folder
-    first and moved into place only when every one succeeded. Returns the paths."""
-    from . import render
-    from .atomic import write_json_atomic
+    ``formats`` (the best solution) into ``out`` as one set: a reader of ``out`` sees the
+    old set or the new one, whole, never a mix (files of an older set that this one lacks
+    go with it). Returns the paths.
 
-    out.mkdir(parents=True, exist_ok=True)
-    scratch = Path(tempfile.mkdtemp(prefix=".sketchpose-", dir=out))
-    try:
+    The set is rendered into a fresh folder beside ``out`` and the two folders are swapped
+    in one step (see :func:`atomic.atomic_folder`): ``out/overlay.png`` stays a plain file
+    that any tool copies, and ``out`` holds nothing else; a versioned folder behind
+    symbolic links or a manifest would put hidden entries and links in front of users.
+    """
+    from . import render
+    from .atomic import atomic_folder, write_json_atomic
+
+    if out.exists() and not out.is_dir():
+        raise InputError("output", f"{out} is a file, not a folder")
+    names = [*_SET_NAMES, *(f"pose.{fmt}" for fmt in formats)]
+    for name in names:  # never swap away, nor over, a folder that the user made
+        if (out / name).is_dir() and not (out / name).is_symlink():
+            raise InputError("output", f"{out / name} is a folder, not a file; remove it or choose another folder")
+    with atomic_folder(out, _in_output_set) as scratch:
         write_json_atomic(scratch / "result.json", result.to_json())
         best = result.solutions[0]
         render.overlay_png(
@@ -139,17 +158,12 @@ def write_outputs(
             names=actor.names,
             title="posed actor (solution 1)",
         )
-        names = ["result.json", "overlay.png", "views.png", *(f"pose.{fmt}" for fmt in formats)]
         if formats:  # the writers load SciPy: only when a pose file is asked for
             from .rigs.export import Posed, write_pose
 
             for fmt in formats:
                 write_pose(actor, Posed.from_solution(best), scratch / f"pose.{fmt}", fmt)
-        for name in names:
-            (scratch / name).replace(out / name)
-        return [out / name for name in names]
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
+    return [out / name for name in names]
 
 
 def _table(result: PoseResult) -> str:

@@ -106,6 +106,13 @@ def _marks(req: PoseRequest) -> list[dict[str, Any]]:
 _SET_NAMES = ("result.json", "overlay.png", "views.png")
 
 
+_SET_HELP = (
+    "Its files are replaced in one step, so a reader sees the old set or the new one, whole, "
+    "even when the run is killed; in a folder that holds other files too, they are switched "
+    "one by one (README: Outputs)"
+)
+
+
 def _in_output_set(name: str) -> bool:
     # FORMATS is read only for a pose.* name: `pose` without --format loads no rigs.
     return name in _SET_NAMES or (name.startswith("pose.") and name[len("pose.") :] in FORMATS)
@@ -137,7 +144,7 @@ def write_outputs(
     names = [*_SET_NAMES, *(f"pose.{fmt}" for fmt in formats)]
     for name in names:  # never swap away, nor over, a folder that the user made
         if (out / name).is_dir() and not (out / name).is_symlink():
-            raise InputError("output", f"{out / name} is a folder, not a file; remove it or choose another folder")
+            raise InputError("output", f"{out / name} is a folder, not a file; remove it or choose another")
     with atomic_folder(out, _in_output_set) as scratch:
         write_json_atomic(scratch / "result.json", result.to_json())
         best = result.solutions[0]
@@ -458,7 +465,7 @@ def build_parser() -> argparse.ArgumentParser:
         "(AnimatedDrawings char4) and write result.json, overlay.png, views.png.",
     )
     demo.add_argument(
-        "-o", "--output", default="sketchpose-demo", help="output folder (default: %(default)s)"
+        "-o", "--output", default="sketchpose-demo", help=f"output folder (default: %(default)s). {_SET_HELP}"
     )
     demo.add_argument("--stature", type=float, default=1.75, help="actor stature in metres (default: 1.75)")
     demo.add_argument("--mass", type=float, default=73.0, help="actor mass in kg (default: 73)")
@@ -472,7 +479,7 @@ def build_parser() -> argparse.ArgumentParser:
         "overlay.png and views.png into the output folder.",
     )
     p.add_argument("request", help="request JSON file (version 1)")
-    p.add_argument("-o", "--output", required=True, help="output folder")
+    p.add_argument("-o", "--output", required=True, help=f"output folder. {_SET_HELP}")
     _format_option(p)
     p.set_defaults(run=_cmd_pose)
 

@@ -8,7 +8,6 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
-import shutil
 import sys
 import tempfile
 import traceback
@@ -103,6 +102,22 @@ def _marks(req: PoseRequest) -> list[dict[str, Any]]:
     return marks
 
 
+# The names of an output set: result.json, overlay.png, views.png, pose.<format>.
+_SET_NAMES = ("result.json", "overlay.png", "views.png")
+
+
+_SET_HELP = (
+    "Its files are replaced in one step, so a reader sees the old set or the new one, whole, "
+    "even when the run is killed; in a folder that holds other files too, they are switched "
+    "one by one (README: Outputs)"
+)
+
+
+def _in_output_set(name: str) -> bool:
+    # FORMATS is read only for a pose.* name: `pose` without --format loads no rigs.
+    return name in _SET_NAMES or (name.startswith("pose.") and name[len("pose.") :] in FORMATS)
+
+
 def write_outputs(
     result: PoseResult,
     req: PoseRequest,
@@ -112,14 +127,25 @@ def write_outputs(
     formats: Sequence[str] = (),
 ) -> list[Path]:
     """Writes result.json, overlay.png, views.png and ``pose.<fmt>`` for each of
-    ``formats`` (the best solution) into ``out``: all are rendered into a scratch folder
-    first and moved into place only when every one succeeded. Returns the paths."""
-    from . import render
-    from .atomic import write_json_atomic
+    ``formats`` (the best solution) into ``out`` as one set: a reader of ``out`` sees the
+    old set or the new one, whole, never a mix (files of an older set that this one lacks
+    go with it). Returns the paths.
 
-    out.mkdir(parents=True, exist_ok=True)
-    scratch = Path(tempfile.mkdtemp(prefix=".sketchpose-", dir=out))
-    try:
+    The set is rendered into a fresh folder beside ``out`` and the two folders are swapped
+    in one step (see :func:`atomic.atomic_folder`): ``out/overlay.png`` stays a plain file
+    that any tool copies, and ``out`` holds nothing else; a versioned folder behind
+    symbolic links or a manifest would put hidden entries and links in front of users.
+    """
+    from . import render
+    from .atomic import atomic_folder, write_json_atomic
+
+    if out.exists() and not out.is_dir():
+        raise InputError("output", f"{out} is a file, not a folder")
+    names = [*_SET_NAMES, *(f"pose.{fmt}" for fmt in formats)]
+    for name in names:  # never swap away, nor over, a folder that the user made
+        if (out / name).is_dir() and not (out / name).is_symlink():
+            raise InputError("output", f"{out / name} is a folder, not a file; remove it or choose another")
+    with atomic_folder(out, _in_output_set) as scratch:
         write_json_atomic(scratch / "result.json", result.to_json())
         best = result.solutions[0]
         render.overlay_png(
@@ -139,17 +165,12 @@ def write_outputs(
             names=actor.names,
             title="posed actor (solution 1)",
         )
-        names = ["result.json", "overlay.png", "views.png", *(f"pose.{fmt}" for fmt in formats)]
         if formats:  # the writers load SciPy: only when a pose file is asked for
             from .rigs.export import Posed, write_pose
 
             for fmt in formats:
                 write_pose(actor, Posed.from_solution(best), scratch / f"pose.{fmt}", fmt)
-        for name in names:
-            (scratch / name).replace(out / name)
-        return [out / name for name in names]
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
+    return [out / name for name in names]
 
 
 def _table(result: PoseResult) -> str:
@@ -466,7 +487,7 @@ def build_parser() -> argparse.ArgumentParser:
         "(AnimatedDrawings char4) and write result.json, overlay.png, views.png.",
     )
     demo.add_argument(
-        "-o", "--output", default="sketchpose-demo", help="output folder (default: %(default)s)"
+        "-o", "--output", default="sketchpose-demo", help=f"output folder (default: %(default)s). {_SET_HELP}"
     )
     demo.add_argument("--stature", type=float, default=1.75, help="actor stature in metres (default: 1.75)")
     demo.add_argument("--mass", type=float, default=73.0, help="actor mass in kg (default: 73)")
@@ -480,7 +501,7 @@ def build_parser() -> argparse.ArgumentParser:
         "overlay.png and views.png into the output folder.",
     )
     p.add_argument("request", help="request JSON file (version 1)")
-    p.add_argument("-o", "--output", required=True, help="output folder")
+    p.add_argument("-o", "--output", required=True, help=f"output folder. {_SET_HELP}")
     _format_option(p)
     p.add_argument(
         "--allow-image-outside",

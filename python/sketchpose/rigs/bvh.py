@@ -16,6 +16,7 @@ them.
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 import warnings
@@ -27,6 +28,7 @@ import numpy.typing as npt
 from scipy.spatial.transform import Rotation
 
 from ..errors import RigError
+from .rig import MAX_DEPTH, MAX_JOINTS, MAX_NAME_CHARS, read_rig_file
 
 __all__ = ["Bvh", "BvhJoint", "format_bvh", "parse_bvh", "read_bvh"]
 
@@ -34,7 +36,6 @@ FloatArray = npt.NDArray[np.float64]
 
 POSITION_CHANNELS = ("Xposition", "Yposition", "Zposition")
 ROTATION_CHANNELS = ("Xrotation", "Yrotation", "Zrotation")
-MAX_JOINTS = 10_000
 
 
 @dataclass
@@ -109,40 +110,54 @@ class Bvh:
         return Bvh(self.joints, self.frame_time, np.array([row], dtype=np.float64))
 
 
+def _short(token: str) -> str:
+    """A token as an error message quotes it: a huge one cut short."""
+    return token if len(token) <= 40 else f"{token[:40]}..."
+
+
 class _Tokens:
-    """Whitespace-separated tokens with their line numbers."""
+    """Whitespace-separated tokens with their line numbers, read a line at a time, so that
+    a long clip is never held as one list of tokens."""
 
     def __init__(self, text: str, source: str) -> None:
         self.source = source
-        self.items: list[tuple[str, int]] = [
-            (tok, n) for n, line in enumerate(text.splitlines(), 1) for tok in line.split()
-        ]
-        self.pos = 0
+        self._lines = enumerate(text.splitlines(), 1)
+        self._left: list[str] = []  # the current line's tokens not taken yet, last first
+        self.line = 1
 
     def fail(self, problem: str, line: int | None = None) -> RigError:
-        if line is None:
-            line = self.items[min(self.pos, len(self.items) - 1)][1] if self.items else 1
-        return RigError(f"{self.source}: line {line}: {problem}")
+        return RigError(f"{self.source}: line {self.line if line is None else line}: {problem}")
+
+    def _fill(self) -> bool:
+        """Whether a token is left, moving on to the next line that has one."""
+        while not self._left:
+            numbered = next(self._lines, None)
+            if numbered is None:
+                return False
+            self.line, text = numbered
+            self._left = text.split()[::-1]
+        return True
 
     def next(self, what: str) -> tuple[str, int]:
-        if self.pos >= len(self.items):
+        if not self._fill():
             raise self.fail(f"the file ends early; expected {what} (truncated?)")
-        item = self.items[self.pos]
-        self.pos += 1
-        return item
+        return self._left.pop(), self.line
 
     def expect(self, word: str) -> int:
         tok, line = self.next(f"'{word}'")
         if tok != word:
-            raise self.fail(f"expected '{word}', got '{tok}'", line)
+            raise self.fail(f"expected '{word}', got '{_short(tok)}'", line)
         return line
 
     def number(self, what: str) -> float:
         tok, line = self.next(what)
+        return self._float(tok, what, line)
+
+    def _float(self, tok: str, what: str, line: int) -> float:
         try:
             value = float(tok)
         except ValueError:
-            raise self.fail(f"{what} must be a number, got '{tok}'", line) from None
+            raise self.fail(f"{what} must be a number, got '{_short(tok)}'", line) from None
         if not math.isfinite(value):
             raise self.fail(f"{what} must be a finite number, got '{tok}'", line)
         return value
@@ -150,24 +165,71 @@ class _Tokens:
     def integer(self, what: str) -> int:
         tok, line = self.next(what)
         if not tok.isdigit():
-            raise self.fail(f"{what} must be a whole number >= 0, got '{tok}'", line)
+            raise self.fail(f"{what} must be a whole number >= 0, got '{_short(tok)}'", line)
         return int(tok)
+
+    def name(self, what: str) -> str:
+        tok, line = self.next(what)
+        if len(tok) > MAX_NAME_CHARS:
+            raise self.fail(
+                f"a joint name of {len(tok)} characters; at most {MAX_NAME_CHARS} are supported", line
+            )
+        return tok
+
+    def rest(self, what: str, count: int) -> tuple[FloatArray, int]:
+        """The file's remaining tokens as finite numbers, converted by NumPy a line at a
+        time, and how many there are; past ``count`` they are only counted."""
+        first = [(self.line, self._left[::-1])] if self._left else []
+        self._left = []
+        rows: list[FloatArray] = []
+        lines: list[int] = []
+        taken = 0
+        for line, tokens in itertools.chain(first, ((n, text.split()) for n, text in self._lines)):
+            if not tokens:
+                continue
+            self.line = line
+            taken += len(tokens)
+            if taken > count:
+                continue
+            try:
+                rows.append(np.array(tokens, dtype=np.float64))
+            except ValueError:
+                for tok in tokens:  # raises for the first that is not a number
+                    self._float(tok, what, line)
+            lines.append(line)
+        values = np.concatenate(rows) if rows else np.empty(0)
+        bad = np.flatnonzero(~np.isfinite(values))
+        if len(bad):
+            row = int(np.searchsorted(np.cumsum([len(r) for r in rows]), bad[0], side="right"))
+            raise self.fail(f"{what} must be a finite number, got '{values[bad[0]]}'", lines[row])
+        return values, taken
 
 
 def parse_bvh(text: str, source: str = "<bvh>") -> Bvh:
-    """Parses BVH text; ``RigError`` naming ``source`` and the line for anything wrong."""
+    """Parses BVH text; ``RigError`` naming ``source`` and the line for anything wrong,
+    or for a skeleton beyond the bounds in :mod:`.rig` (joints, depth, name length)."""
     t = _Tokens(text, source)
     t.expect("HIERARCHY")
     joints: list[BvhJoint] = []
+    used: set[str] = set()
     tok, line = t.next("'ROOT'")
     if tok != "ROOT":
-        raise t.fail(f"expected 'ROOT', got '{tok}'", line)
+        raise t.fail(f"expected 'ROOT', got '{_short(tok)}'", line)
     stack: list[int | None] = []  # open braces: a joint index, or None for an End Site
-    pending: tuple[str, int | None] | None = (t.next("the root's name")[0], None)
+    pending: tuple[str, int | None] | None = (t.name("the root's name"), None)
     while True:
         if pending is not None:
             name, parent = pending
             pending = None
+            if len(joints) >= MAX_JOINTS:
+                raise t.fail(f"more than {MAX_JOINTS} joints; at most {MAX_JOINTS} are supported")
+            if len(stack) >= MAX_DEPTH:
+                raise t.fail(
+                    f"the hierarchy is more than {MAX_DEPTH} joints deep; at most {MAX_DEPTH} are supported"
+                )
+            if name in used:
+                raise t.fail(f"the joint name '{name}' is used twice")
+            used.add(name)
             t.expect("{")
             t.expect("OFFSET")
             offset = np.array([t.number(f"{name}: OFFSET") for _ in range(3)])
@@ -179,17 +241,14 @@ def parse_bvh(text: str, source: str = "<bvh>") -> Bvh:
             unknown = [c for c in channels if c not in POSITION_CHANNELS + ROTATION_CHANNELS]
             if unknown or len(set(channels)) != count:
                 raise t.fail(
-                    f"{name}: bad channels {' '.join(channels)} (each of X/Y/Z position/rotation once)"
+                    f"{name}: bad channels {' '.join(map(_short, channels))} "
+                    "(each of X/Y/Z position/rotation once)"
                 )
             rotations = [c for c in channels if c in ROTATION_CHANNELS]
             if len(rotations) not in (0, 3):
                 raise t.fail(
                     f"{name}: unsupported feature: {len(rotations)} rotation channels (needs 0 or 3)"
                 )
-            if name in (j.name for j in joints):
-                raise t.fail(f"the joint name '{name}' is used twice")
-            if len(joints) >= MAX_JOINTS:
-                raise t.fail(f"more than {MAX_JOINTS} joints")
             joints.append(BvhJoint(name, parent, offset, channels))
             stack.append(len(joints) - 1)
         tok, line = t.next("'JOINT', 'End Site' or '}'")
@@ -201,7 +260,7 @@ def parse_bvh(text: str, source: str = "<bvh>") -> Bvh:
             parent = stack[-1]
             if parent is None:
                 raise t.fail("an End Site cannot have joints", line)
-            pending = (t.next("a joint name")[0], parent)
+            pending = (t.name("a joint name"), parent)
         elif tok == "End":
             t.expect("Site")
             owner = stack[-1]
@@ -214,7 +273,7 @@ def parse_bvh(text: str, source: str = "<bvh>") -> Bvh:
         elif tok == "ROOT":
             raise t.fail("unsupported feature: more than one ROOT (several skeletons in one file)", line)
         else:
-            raise t.fail(f"expected 'JOINT', 'End Site' or '}}', got '{tok}'", line)
+            raise t.fail(f"expected 'JOINT', 'End Site' or '}}', got '{_short(tok)}'", line)
     t.expect("MOTION")
     t.expect("Frames:")
     frames = t.integer("Frames")
@@ -224,27 +283,19 @@ def parse_bvh(text: str, source: str = "<bvh>") -> Bvh:
     if frame_time <= 0:
         raise t.fail(f"Frame Time must be > 0, got {frame_time:g}")
     width = sum(len(j.channels) for j in joints)
-    left = len(t.items) - t.pos
+    motion, left = t.rest("a motion value", frames * width)
     if frames * width != left:
-        line = t.items[-1][1] if t.items else 1
         raise t.fail(
             f"the header asks for {frames} frames x {width} channels = {frames * width} values, "
-            f"the file has {left} (truncated, or wrong channel counts)",
-            line,
+            f"the file has {left} (truncated, or wrong channel counts)"
         )
-    motion = np.empty(frames * width)
-    for k in range(frames * width):
-        motion[k] = t.number("a motion value")
     return Bvh(joints, frame_time, motion.reshape(frames, width))
 
 
 def read_bvh(path: str | os.PathLike[str]) -> Bvh:
     """Reads a BVH file; ``RigError`` for a file that cannot be used."""
     p = Path(path)
-    try:
-        data = p.read_bytes()
-    except OSError as e:
-        raise RigError(f"{p}: cannot read: {e.strerror}") from None
+    data = read_rig_file(p)
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as e:

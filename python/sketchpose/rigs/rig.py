@@ -2,15 +2,57 @@
 
 from __future__ import annotations
 
+import os
+import stat
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from .. import _native
+from ..errors import RigError
 
 FloatArray = npt.NDArray[np.float64]
+
+# The bounds on a rig file, far above any character's (a Mixamo or CC rig has 50-300
+# joints, 10-20 deep, and a few hundred nodes) and low enough that reading one takes
+# about a second: each reader checks them before the work they bound.
+MAX_RIG_FILE_BYTES = 64 * 1024 * 1024
+"""The largest rig file read (BVH, GLB or glTF), checked before reading it."""
+MAX_JOINTS = 1000
+"""The most joints in a rig (a BVH's joints, a glTF skin's)."""
+MAX_DEPTH = 256
+"""The most joints on one path from the root."""
+MAX_NAME_CHARS = 256
+"""The longest joint name."""
+MAX_GLTF_NODES = 4096
+"""The most nodes in a glTF file, joints or not (pygltflib takes about 1 ms per node)."""
+
+
+def read_rig_file(path: str | os.PathLike[str]) -> bytes:
+    """A rig file's bytes; ``RigError`` for a file that is not a regular one (a FIFO would
+    block) or is larger than ``MAX_RIG_FILE_BYTES``, checked before reading it."""
+    p = Path(path)
+    try:
+        # Non-blocking, so that opening a FIFO returns at once (and is refused below).
+        with os.fdopen(os.open(p, os.O_RDONLY | os.O_NONBLOCK), "rb") as f:
+            info = os.fstat(f.fileno())
+            if not stat.S_ISREG(info.st_mode):
+                raise RigError(f"{p}: not a regular file")
+            check_file_size(p, info.st_size)
+            data = f.read(MAX_RIG_FILE_BYTES + 1)  # a file that grew since the check stays bounded
+    except OSError as e:
+        raise RigError(f"{p}: cannot read: {e.strerror or e}") from None
+    check_file_size(p, len(data))
+    return data
+
+
+def check_file_size(path: str | os.PathLike[str], size: int) -> None:
+    if size > MAX_RIG_FILE_BYTES:
+        most = f"{MAX_RIG_FILE_BYTES} ({MAX_RIG_FILE_BYTES >> 20} MiB)"
+        raise RigError(f"{path}: {size} bytes; at most {most} are supported")
 
 
 @dataclass

@@ -19,8 +19,10 @@ capsule bound rigidly to its joint.
 from __future__ import annotations
 
 import copy
+import json
 import math
 import os
+import struct
 import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -30,7 +32,7 @@ import pygltflib
 from scipy.spatial.transform import Rotation
 
 from ..errors import RigError
-from .rig import FloatArray, Rig
+from .rig import MAX_DEPTH, MAX_GLTF_NODES, MAX_JOINTS, MAX_NAME_CHARS, FloatArray, Rig, read_rig_file
 
 if TYPE_CHECKING:
     from ..actor import Actor
@@ -62,6 +64,29 @@ def _trs(node: Any, where: str) -> tuple[FloatArray, Rotation, FloatArray]:
     return t, Rotation.from_quat(q), s
 
 
+def _moves(node: Any, where: str) -> bool:
+    """Whether a node's transform is not the identity."""
+    t, r, s = _trs(node, where)
+    return bool(np.linalg.norm(t) > 1e-9 or r.magnitude() > 1e-9 or np.abs(s - 1).max() > _SCALE_TOL)
+
+
+def _check_tree(path: Path, count: int, parent_of: dict[int, int]) -> None:
+    """Refuses a cycle: with one parent per node, a node is on or below a cycle exactly
+    when it is not reached from the roots (walked once, breadth first)."""
+    children: dict[int, list[int]] = {}
+    for c, k in parent_of.items():
+        children.setdefault(k, []).append(c)
+    reached = [k for k in range(count) if k not in parent_of]
+    for k in reached:  # the list grows as it is walked
+        reached.extend(children.get(k, ()))
+    if len(reached) < count:
+        seen, k = set(), min(set(range(count)) - set(reached))
+        while k not in seen:  # up from it, into the cycle
+            seen.add(k)
+            k = parent_of[k]
+        raise RigError(f"{path}: the node graph has a cycle through node {k}")
+
+
 def _load(path: Path) -> pygltflib.GLTF2:
     try:
         with warnings.catch_warnings():  # its notes on odd chunks would break the one-line error
@@ -78,9 +103,44 @@ def _load(path: Path) -> pygltflib.GLTF2:
     return gltf
 
 
+def _check_bounds(path: Path) -> None:
+    """Refuses a file beyond the bounds in :mod:`.rig` (size, nodes, joints) before
+    pygltflib parses it, which costs about a millisecond per node. A file whose JSON
+    cannot be read is left to pygltflib's own error."""
+    data = read_rig_file(path)
+    if data[:4] == b"glTF":  # GLB: a 12-byte header, then the JSON chunk's length, type and bytes
+        (length,) = struct.unpack_from("<I", data, 12) if len(data) >= 20 else (0,)
+        data = data[20 : 20 + length]
+    try:
+        doc = json.loads(data)
+    except (ValueError, RecursionError):
+        return
+    if not isinstance(doc, dict):
+        return
+    nodes = doc.get("nodes")
+    if isinstance(nodes, list) and len(nodes) > MAX_GLTF_NODES:
+        raise RigError(f"{path}: {len(nodes)} nodes; at most {MAX_GLTF_NODES} are supported")
+    skins = doc.get("skins")
+    for skin in skins if isinstance(skins, list) else []:
+        joints = skin.get("joints") if isinstance(skin, dict) else None
+        if isinstance(joints, list) and len(joints) > MAX_JOINTS:
+            raise RigError(f"{path}: {len(joints)} joints; at most {MAX_JOINTS} are supported")
+
+
+def _check_joint(path: Path, j: int, name: str | None, depth: int) -> None:
+    if isinstance(name, str) and len(name) > MAX_NAME_CHARS:
+        most = f"at most {MAX_NAME_CHARS} are supported"
+        raise RigError(f"{path}: joint node {j}: a name of {len(name)} characters; {most}")
+    if depth >= MAX_DEPTH:
+        raise RigError(
+            f"{path}: the skeleton is more than {MAX_DEPTH} joints deep; at most {MAX_DEPTH} are supported"
+        )
+
+
 def read_gltf_rig(path: str | os.PathLike[str], skin: int = 0) -> Rig:
     """The rig of a ``.glb`` or ``.gltf`` file's skin."""
     p = Path(path)
+    _check_bounds(p)
     gltf = _load(p)
     nodes = gltf.nodes or []
     if not gltf.skins:
@@ -100,44 +160,55 @@ def read_gltf_rig(path: str | os.PathLike[str], skin: int = 0) -> Rig:
                     f"{p}: unsupported feature: node {c} has two parents (the node graph is not a tree)"
                 )
             parent_of[c] = i
-    for start in range(len(nodes)):  # a cycle never reaches a root
-        seen, k = set(), start
-        while k in parent_of:
-            if k in seen:
-                raise RigError(f"{p}: the node graph has a cycle through node {k}")
-            seen.add(k)
-            k = parent_of[k]
+    _check_tree(p, len(nodes), parent_of)
 
     joint_set = set(joints)
+    # Each node's nearest joint ancestor and the highest node on the way up to it that
+    # moves what hangs below (a joint's parent must be reached through still nodes).
+    # Memoised, so that joints sharing non-joint ancestors walk them once.
+    above_of: dict[int, tuple[int | None, int | None]] = {}
 
-    def joint_parent(j: int) -> int | None:
-        between, k = [], parent_of.get(j)
-        while k is not None and k not in joint_set:
-            between.append(k)
+    def above(k: int | None) -> tuple[int | None, int | None]:
+        path_up = []
+        while k is not None and k not in joint_set and k not in above_of:
+            path_up.append(k)
             k = parent_of.get(k)
-        if k is None:
-            return None  # the nodes above the skeleton are folded into its root
-        for b in between:
-            t, r, s = _trs(nodes[b], f"{p}: node {b}")
-            if np.linalg.norm(t) > 1e-9 or r.magnitude() > 1e-9 or np.abs(s - 1).max() > _SCALE_TOL:
-                raise RigError(
-                    f"{p}: unsupported feature: node {b} moves joint {j} but is not a joint of the skin"
-                )
-        return k
+        found = (k, None) if k is None or k in joint_set else above_of[k]
+        for b in reversed(path_up):
+            joint, mover = found
+            if joint is not None and mover is None and _moves(nodes[b], f"{p}: node {b}"):
+                mover = b
+            found = above_of[b] = (joint, mover)
+        return found
 
-    parents = {j: joint_parent(j) for j in joints}
+    parents: dict[int, int | None] = {}
+    for j in joints:
+        parent, mover = above(parent_of.get(j))
+        if mover is not None:
+            raise RigError(
+                f"{p}: unsupported feature: node {mover} moves joint {j} but is not a joint of the skin"
+            )
+        parents[j] = parent
     roots = [j for j in joints if parents[j] is None]
     if len(roots) != 1:
         raise RigError(
             f"{p}: unsupported feature: the skin has {len(roots)} root joints (one skeleton tree is needed)"
         )
 
+    kids: dict[int, list[int]] = {j: [] for j in joints}
+    for c in joints:
+        if parents[c] is not None:
+            kids[parents[c]].append(c)  # type: ignore[index]
     order: list[int] = []
+    depth = {roots[0]: 0}
     stack = roots[:]
     while stack:  # depth first, children in the file's order
         j = stack.pop()
+        _check_joint(p, j, nodes[j].name, depth[j])
         order.append(j)
-        stack.extend(reversed([c for c in joints if parents[c] == j]))
+        for c in kids[j]:
+            depth[c] = depth[j] + 1
+        stack.extend(reversed(kids[j]))
     index = {j: i for i, j in enumerate(order)}
 
     # Everything above the root joint, folded into it.
@@ -175,7 +246,7 @@ def read_gltf_rig(path: str | os.PathLike[str], skin: int = 0) -> Rig:
         # A leaf joint's tip: a child node that is not a joint and carries no mesh ("Head_end").
         ends = [c for c in nodes[j].children or [] if c not in joint_set and nodes[c].mesh is None]
         tip = None
-        if not any(parents[c] == j for c in joints) and ends:
+        if not kids[j] and ends:
             tip = above_s * _trs(nodes[ends[0]], f"{p}: node {ends[0]}")[0]
         tips.append(tip)
     return Rig(

@@ -26,6 +26,7 @@
 from __future__ import annotations
 
 import math
+from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -206,7 +207,7 @@ def rig_actor_joints(
 
     defaults = {d["name"]: d for d in default_joints(DEFAULT_STATURE_M, mass_kg)}
     default_bones = dict(zip(defaults, _native.Skeleton(list(defaults.values())).bones(), strict=True))
-    share = {r: sum(1 for j in keep if roles.get(j) == r) for r in set(roles.values())}
+    share = Counter(roles[j] for j in keep if j in roles)
     massed: set[str] = set()
     for i, j in enumerate(keep):
         role = roles.get(j)

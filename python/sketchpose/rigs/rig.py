@@ -27,7 +27,7 @@ MAX_DEPTH = 256
 """The most joints on one path from the root."""
 MAX_NAME_CHARS = 256
 """The longest joint name."""
-MAX_GLTF_NODES = 4096
+MAX_GLTF_NODES = 2048
 """The most nodes in a glTF file, joints or not (pygltflib takes about 1 ms per node)."""
 
 

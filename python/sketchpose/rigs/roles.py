@@ -33,6 +33,7 @@ from __future__ import annotations
 import json
 import os
 import re
+from collections import deque
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -55,6 +56,7 @@ _PARTS = {
     "hip": {"upleg", "upperleg", "thigh", "hip"},
     "toe": {"toe", "toebase", "toes"},
 }
+_PART_WORDS = set().union(*_PARTS.values())
 _PREFIXES = re.compile(r"^(?:CC_Base_|RL_|Bip0?1_?|Bip0?1\s)", re.IGNORECASE)
 _SIDE_PATTERNS = [
     re.compile(r"^(?P<side>left|right)[_.\s]?(?P<rest>.+)$", re.IGNORECASE),
@@ -75,7 +77,7 @@ def side_and_part(name: str) -> tuple[str | None, str]:
             side, rest = m["side"][0].lower(), m["rest"]
             break
     part = re.sub(r"[\d_.\s]+$", "", rest).lower()
-    if side is None and len(part) > 1 and part[0] in "lr" and part[1:] in set().union(*_PARTS.values()):
+    if side is None and len(part) > 1 and part[0] in "lr" and part[1:] in _PART_WORDS:
         side, part = part[0], part[1:]  # 'lhand', 'rhand' (CMU 3ds Max)
     return side, part
 
@@ -117,14 +119,16 @@ def assign_roles(
             p = parents[p]
         return out
 
-    def depth(i: int) -> int:
-        return len(ancestors(i))
+    depth = [0] * n  # parents first, so a parent's depth is known before its children's
+    for i in range(n):
+        if parents[i] is not None:
+            depth[i] = depth[parents[i]] + 1  # type: ignore[index]
 
     parts = [side_and_part(name) for name in names]
 
     def named(side: str | None, kind: str, among: Sequence[int]) -> int | None:
         hits = [i for i in among if parts[i][0] == side and parts[i][1] in _PARTS[kind] and i not in roles]
-        return min(hits, key=depth) if hits else None
+        return min(hits, key=depth.__getitem__) if hits else None
 
     def nearest(start: int, side: str, kind: str) -> int | None:
         for a in ancestors(start):
@@ -146,9 +150,9 @@ def assign_roles(
 
     def below(start: int, side: str, kind: str) -> int | None:
         """The nearest descendant of ``start`` named ``kind`` (breadth first)."""
-        queue = list(children[start])
+        queue = deque(children[start])
         while queue:
-            j = queue.pop(0)
+            j = queue.popleft()
             if j not in roles and parts[j][0] == side and parts[j][1] in _PARTS[kind]:
                 return j
             queue.extend(children[j])
@@ -169,7 +173,8 @@ def assign_roles(
         ankle = next((i for i, r in roles.items() if r == f"{s}_ankle"), None)
         if ankle is not None:
             put(f"{s}_toe", named(s, "toe", children[ankle]))
-    head = put("head", min((i for i in everyone if parts[i] == (None, "head")), key=depth, default=None))
+    heads = (i for i in everyone if parts[i] == (None, "head"))
+    head = put("head", min(heads, key=depth.__getitem__, default=None))
 
     def lca(a: int, b: int) -> int:
         up = {a, *ancestors(a)}

@@ -41,18 +41,15 @@ def read_rig_file(path: str | os.PathLike[str]) -> bytes:
             info = os.fstat(f.fileno())
             if not stat.S_ISREG(info.st_mode):
                 raise RigError(f"{p}: not a regular file")
-            check_file_size(p, info.st_size)
-            data = f.read(MAX_RIG_FILE_BYTES + 1)  # a file that grew since the check stays bounded
+            if info.st_size > MAX_RIG_FILE_BYTES:
+                most = f"{MAX_RIG_FILE_BYTES} ({MAX_RIG_FILE_BYTES >> 20} MiB)"
+                raise RigError(f"{p}: {info.st_size} bytes; at most {most} are supported")
+            data = f.read(info.st_size + 1)  # one more byte: a file that grew since is seen to
     except OSError as e:
         raise RigError(f"{p}: cannot read: {e.strerror or e}") from None
-    check_file_size(p, len(data))
+    if len(data) > info.st_size:
+        raise RigError(f"{p}: the file grew while it was read")
     return data
-
-
-def check_file_size(path: str | os.PathLike[str], size: int) -> None:
-    if size > MAX_RIG_FILE_BYTES:
-        most = f"{MAX_RIG_FILE_BYTES} ({MAX_RIG_FILE_BYTES >> 20} MiB)"
-        raise RigError(f"{path}: {size} bytes; at most {most} are supported")
 
 
 @dataclass

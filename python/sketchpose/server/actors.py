@@ -17,10 +17,34 @@ from ..rigs import RIG_EXTENSIONS
 from ..rigs.roles import assign_roles
 from .errors import ApiError
 
-__all__ = ["MAX_UPLOADED_ACTORS", "ActorStore", "actor_json", "read_upload"]
+__all__ = ["MAX_UPLOADED_ACTORS", "MAX_UPLOADED_BYTES", "ActorStore", "actor_json", "footprint", "read_upload"]
 
 MAX_UPLOADED_ACTORS = 16
 """Uploaded actors kept in memory; the oldest is dropped first."""
+MAX_UPLOADED_BYTES = 256 * 1024 * 1024
+"""The memory the uploaded actors may hold together (by ``footprint``); the oldest are
+dropped first. One upload (50 MB by default) always fits."""
+
+
+def footprint(actor: Actor) -> int:
+    """An estimate of the bytes an uploaded actor holds: its rig's clip or buffer and about
+    4 kB a joint and 1 kB a glTF item (node, accessor, ...); measured with tracemalloc, a
+    1000-joint BVH holds 2.2 MB and a 45 MB clip 40 MB."""
+    size = 4096 * len(actor)
+    if actor.binding is None:
+        return size
+    rig = actor.binding.rig
+    size += 4096 * len(rig)
+    source = rig.source
+    if rig.kind == "bvh":
+        return size + source.motion.nbytes
+    if rig.kind == "gltf":
+        items = [
+            getattr(source, k) or [] for k in ("nodes", "accessors", "bufferViews", "meshes", "materials")
+        ]
+        uris = [x.uri or "" for x in [*(source.buffers or []), *(source.images or [])]]
+        return size + len(source.binary_blob() or b"") + 1024 * sum(map(len, items)) + sum(map(len, uris))
+    return size
 
 
 class ActorStore:
@@ -28,14 +52,15 @@ class ActorStore:
 
     def __init__(self, default: Actor) -> None:
         self.default = default
-        self._uploaded: dict[str, Actor] = {}
+        self._uploaded: dict[str, tuple[Actor, int]] = {}  # oldest first, with its footprint
+        self._bytes = 0
         self._lock = threading.Lock()
 
     def get(self, name: str) -> Actor:
         if name == "default":
             return self.default
         with self._lock:
-            actor = self._uploaded.get(name)
+            actor, _ = self._uploaded.get(name, (None, 0))
         if actor is None:
             raise ApiError(
                 400,
@@ -47,10 +72,15 @@ class ActorStore:
 
     def add(self, actor: Actor) -> str:
         key = f"upload-{secrets.token_hex(8)}"
+        size = footprint(actor)
         with self._lock:
-            while len(self._uploaded) >= MAX_UPLOADED_ACTORS:
-                self._uploaded.pop(next(iter(self._uploaded)))
-            self._uploaded[key] = actor
+            while self._uploaded and (
+                len(self._uploaded) >= MAX_UPLOADED_ACTORS or self._bytes + size > MAX_UPLOADED_BYTES
+            ):
+                oldest = next(iter(self._uploaded))  # dicts keep insertion order
+                self._bytes -= self._uploaded.pop(oldest)[1]
+            self._uploaded[key] = (actor, size)
+            self._bytes += size
         return key
 
 

@@ -17,7 +17,14 @@ from ..rigs import RIG_EXTENSIONS
 from ..rigs.roles import assign_roles
 from .errors import ApiError
 
-__all__ = ["MAX_UPLOADED_ACTORS", "MAX_UPLOADED_BYTES", "ActorStore", "actor_json", "footprint", "read_upload"]
+__all__ = [
+    "MAX_UPLOADED_ACTORS",
+    "MAX_UPLOADED_BYTES",
+    "ActorStore",
+    "actor_json",
+    "footprint",
+    "read_upload",
+]
 
 MAX_UPLOADED_ACTORS = 16
 """Uploaded actors kept in memory; the oldest is dropped first."""

@@ -180,7 +180,10 @@ def _read_request(path: Path) -> PoseRequest:
 def _image_for(req: PoseRequest, base: Path) -> Path | None:
     if req.image.path is None:
         return None
-    image = (base / req.image.path).resolve()
+    try:
+        image = (base / req.image.path).resolve()
+    except (OSError, RuntimeError) as e:  # a symlink loop: RuntimeError before Python 3.13
+        raise InputError("image.path", f"{req.image.path}: cannot resolve: {e}") from None
     if not image.is_file():
         _fail(f"image.path: {req.image.path} does not exist (relative to {base})")
     return image

@@ -45,6 +45,7 @@ from .errors import (
 
 __all__ = [
     "CAMERA_MODELS",
+    "MAX_IMAGE_SIDE_PX",
     "MAX_SOLUTIONS",
     "METHODS",
     "MIN_ORIENT_MARKS",
@@ -71,6 +72,10 @@ MIN_ORIENT_MARKS = 5
 MAX_SOLUTIONS = 32
 """Most solutions a request may ask for."""
 
+MAX_IMAGE_SIDE_PX = 1_000_000
+"""Widest and tallest image a request may have, pixels (the core's bound, so that the
+orientation's squared pixel sums stay meaningful)."""
+
 CameraModel = Literal["weak-perspective", "perspective"]
 Method = Literal["posechain", "jacobian", "closest-point", "closest-point-jacobian", "ccd", "fabrik"]
 CAMERA_MODELS: tuple[str, ...] = get_args(CameraModel)
@@ -93,16 +98,16 @@ _CONFIG = ConfigDict(extra="forbid", allow_inf_nan=False, frozen=True)
 class Image(BaseModel):
     """The picture the marks were made on.
 
-    ``width`` and ``height`` (pixels, integers > 0) define the mark coordinate frame: the
-    origin is the top-left corner, x grows to the right and y downwards, and a mark must
-    lie in ``[0, width] x [0, height]``. ``path`` optionally names the picture file
+    ``width`` and ``height`` (pixels, integers from 1 to ``MAX_IMAGE_SIDE_PX``, a million)
+    define the mark coordinate frame: the origin is the top-left corner, x grows to the
+    right and y downwards, and a mark must lie in ``[0, width] x [0, height]``. ``path`` optionally names the picture file
     (relative paths are relative to the request file); it is only used for overlays.
     """
 
     model_config = _CONFIG
 
-    width: Annotated[_Int, Field(gt=0)]
-    height: Annotated[_Int, Field(gt=0)]
+    width: Annotated[_Int, Field(gt=0, le=MAX_IMAGE_SIDE_PX)]
+    height: Annotated[_Int, Field(gt=0, le=MAX_IMAGE_SIDE_PX)]
     path: _Name | None = None
 
 

@@ -48,6 +48,8 @@ pub enum Error {
     },
     #[error("{field}: must be > 0, got {value}")]
     NotPositive { field: String, value: f64 },
+    #[error("{field}: {value:e} is larger than the largest supported, {max:e}")]
+    TooLarge { field: String, value: f64, max: f64 },
     #[error("skeleton: {reason}")]
     InvalidSkeleton { reason: String },
 }
@@ -64,7 +66,8 @@ impl Error {
             | Error::NotRigid { field, .. }
             | Error::DegenerateMarks { field, .. }
             | Error::BadTarget { field, .. }
-            | Error::NotPositive { field, .. } => field,
+            | Error::NotPositive { field, .. }
+            | Error::TooLarge { field, .. } => field,
             Error::InvalidSkeleton { .. } => "skeleton",
         }
     }

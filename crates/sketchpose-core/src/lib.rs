@@ -41,5 +41,6 @@ pub use crate::orient::{orient, CameraModel, OrientOptions, Orientation, MIN_ORI
 pub use crate::skeleton::{forward_tree, Joint, Pose, Segment, Skeleton};
 pub use crate::solutions::{best_combinations, enumerate_limb, fits_as_well, LimbSolution};
 pub use crate::solve::{
-    solve, solve_in_view, BodySolution, LimbResult, Mark, Request, Response, Target,
+    solve, solve_in_view, BodySolution, LimbResult, Mark, Request, Response, Target, MAX_CAMERA_PX,
+    MAX_IMAGE_SIDE_PX, MAX_SOLUTIONS,
 };

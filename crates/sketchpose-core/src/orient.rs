@@ -56,8 +56,9 @@ pub const MIN_ORIENT_MARKS: usize = 5;
 
 /// Orientation hypotheses for marks `pixels[i]` of model points `model[i]`, best first.
 ///
-/// Errors: fewer than [`MIN_ORIENT_MARKS`] marks, model points that are collinear, or
-/// marks that coincide or lie on one image line.
+/// Errors: fewer than [`MIN_ORIENT_MARKS`] marks, model points that are collinear,
+/// marks that coincide or lie on one image line, or marks no finite orientation fits
+/// (coordinates whose squares overflow); so the list is never empty.
 ///
 /// ```
 /// use nalgebra::{Point3, UnitQuaternion, Vector2, Vector3};
@@ -163,6 +164,13 @@ pub fn orient(
                 converged,
             });
         }
+    }
+    // Every caller takes the first hypothesis, so none at all is an error.
+    if out.is_empty() {
+        return Err(Error::DegenerateMarks {
+            field: "orient".into(),
+            what: "fitted by no finite orientation",
+        });
     }
     out.sort_by(|a, b| a.residual_px.total_cmp(&b.residual_px));
     Ok(out)

@@ -11,10 +11,23 @@ use crate::solutions::{
     LimbSolution,
 };
 
-/// A cost larger than any work, so that combinations fitting worse rank last.
-const WORSE_FIT_J: f64 = 1e9;
 use nalgebra::{Point3, Vector2, Vector3};
 use std::time::Instant;
+
+/// A cost larger than any work, so that combinations fitting worse rank last.
+const WORSE_FIT_J: f64 = 1e9;
+
+/// The widest and tallest image a request may have, pixels (a 1,000-megapixel photograph
+/// is 40,000 px wide). Beyond it the orientation's squared pixel sums lose their meaning
+/// long before they overflow.
+pub const MAX_IMAGE_SIDE_PX: f64 = 1e6;
+
+/// The largest focal length and principal-point coordinate, pixels: a hundred times
+/// the largest image.
+pub const MAX_CAMERA_PX: f64 = 1e8;
+
+/// The most full-body solutions a request may ask for (each costs a limb search).
+pub const MAX_SOLUTIONS: usize = 32;
 
 /// A joint marked at a pixel.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -160,6 +173,13 @@ pub fn solve_in_view(
 ) -> Result<Response, Error> {
     let principal = validate_camera(request)?;
     validate_marks(skeleton, request)?;
+    if request.solutions > MAX_SOLUTIONS {
+        return Err(Error::TooLarge {
+            field: "solutions".into(),
+            value: request.solutions as f64,
+            max: MAX_SOLUTIONS as f64,
+        });
+    }
     let orient_joints: Vec<usize> = request.orient.iter().map(|m| m.joint).collect();
     check_rigid(skeleton, &orient_joints)?;
     let limbs = limb_chains(skeleton, &request.targets)?;
@@ -395,43 +415,42 @@ fn validate_camera(request: &Request) -> Result<Vector2<f64>, Error> {
         .iter()
         .zip(["image.width", "image.height"])
     {
-        if !value.is_finite() {
-            return Err(Error::NonFinite {
-                field: field.into(),
-                value: *value,
-            });
-        }
-        if *value <= 0.0 {
-            return Err(Error::NotPositive {
-                field: field.into(),
-                value: *value,
-            });
-        }
+        check_px(field, *value, true, MAX_IMAGE_SIDE_PX)?;
     }
     if let CameraModel::Perspective { focal_px } = request.camera {
-        if !focal_px.is_finite() {
-            return Err(Error::NonFinite {
-                field: "camera.focal_px".into(),
-                value: focal_px,
-            });
-        }
-        if focal_px <= 0.0 {
-            return Err(Error::NotPositive {
-                field: "camera.focal_px".into(),
-                value: focal_px,
-            });
-        }
+        check_px("camera.focal_px", focal_px, true, MAX_CAMERA_PX)?;
     }
     let principal = request
         .principal
         .unwrap_or(Vector2::new(request.image_size[0], request.image_size[1]) / 2.0);
-    if let Some(v) = principal.iter().find(|v| !v.is_finite()) {
-        return Err(Error::NonFinite {
-            field: "camera.principal_px".into(),
-            value: *v,
-        });
+    for v in principal.iter() {
+        check_px("camera.principal_px", *v, false, MAX_CAMERA_PX)?;
     }
     Ok(principal)
+}
+
+/// A pixel quantity: finite, positive where `positive`, and at most `max` in magnitude.
+fn check_px(field: &str, value: f64, positive: bool, max: f64) -> Result<(), Error> {
+    if !value.is_finite() {
+        return Err(Error::NonFinite {
+            field: field.into(),
+            value,
+        });
+    }
+    if positive && value <= 0.0 {
+        return Err(Error::NotPositive {
+            field: field.into(),
+            value,
+        });
+    }
+    if value.abs() > max {
+        return Err(Error::TooLarge {
+            field: field.into(),
+            value,
+            max,
+        });
+    }
+    Ok(())
 }
 
 fn validate_marks(skeleton: &Skeleton, request: &Request) -> Result<(), Error> {

@@ -98,7 +98,9 @@ impl From<PyCoreError> for PyErr {
     fn from(PyCoreError(e): PyCoreError) -> PyErr {
         let make: ErrorClass = match &e {
             Error::TooFewCorrespondences { .. } => too_few_marks,
-            Error::NonFinite { .. } | Error::NotPositive { .. } => invalid_number,
+            Error::NonFinite { .. } | Error::NotPositive { .. } | Error::TooLarge { .. } => {
+                invalid_number
+            }
             Error::MarkOutsideImage { .. } => mark_outside_image,
             Error::UnknownJoint { .. } => unknown_joint,
             Error::DuplicateJoint { .. } => duplicate_joint,

@@ -4,6 +4,7 @@
 mod bench;
 mod errors;
 mod numerics;
+mod panics;
 mod skeleton;
 mod solve;
 
@@ -11,6 +12,7 @@ use pyo3::prelude::*;
 
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    panics::install_hook();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_class::<skeleton::PySkeleton>()?;
     m.add_function(wrap_pyfunction!(solve::solve, m)?)?;

@@ -3,6 +3,7 @@
 //! bare joint tree, so that Python does not redo them.
 
 use crate::errors::PyCoreError;
+use crate::panics::guard;
 use crate::skeleton::{
     limit as parse_limit, positions_array, quaternion, rotation_rows, rotations_array, unit, xyzw,
 };
@@ -21,10 +22,12 @@ pub(crate) fn limit_admits(
     delta: PyReadonlyArray1<'_, f64>,
     bone: PyReadonlyArray1<'_, f64>,
 ) -> PyResult<bool> {
-    let limit = parse_limit(limit, "limit")?;
-    let delta = quaternion(&delta.as_array().to_vec(), "delta")?;
-    let bone = unit(bone.as_array().to_vec(), "bone")?;
-    Ok(limit.admits(&delta, &bone))
+    guard("limit_admits", || {
+        let limit = parse_limit(limit, "limit")?;
+        let delta = quaternion(&delta.as_array().to_vec(), "delta")?;
+        let bone = unit(bone.as_array().to_vec(), "bone")?;
+        Ok(limit.admits(&delta, &bone))
+    })
 }
 
 /// `rotation_between`: the minimal rotation `[x, y, z, w]` turning direction `a` onto `b`.
@@ -34,10 +37,12 @@ pub(crate) fn rotation_between<'py>(
     a: PyReadonlyArray1<'py, f64>,
     b: PyReadonlyArray1<'py, f64>,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let a = unit(a.as_array().to_vec(), "a")?;
-    let b = unit(b.as_array().to_vec(), "b")?;
-    let q = core::rotation_between(&a, &b);
-    Ok(PyArray1::from_slice(py, &xyzw(&q)))
+    guard("rotation_between", || {
+        let a = unit(a.as_array().to_vec(), "a")?;
+        let b = unit(b.as_array().to_vec(), "b")?;
+        let q = core::rotation_between(&a, &b);
+        Ok(PyArray1::from_slice(py, &xyzw(&q)))
+    })
 }
 
 /// `forward_tree`: positions `(n, 3)` and world rotations `(n, 4)` of a joint tree given
@@ -49,26 +54,28 @@ pub(crate) fn forward_kinematics<'py>(
     offsets: PyReadonlyArray2<'py, f64>,
     rotations: PyReadonlyArray2<'py, f64>,
 ) -> PyResult<(Array<'py>, Array<'py>)> {
-    let (offsets, rotations) = (offsets.as_array(), rotations.as_array());
-    let n = parents.len();
-    if offsets.shape() != [n, 3] || rotations.shape() != [n, 4] {
-        return Err(crate::errors::input_error(
-            "offsets",
-            format!(
-                "offsets {:?} and rotations {:?} must have shapes ({n}, 3) and ({n}, 4)",
-                offsets.shape(),
-                rotations.shape()
-            ),
-        ));
-    }
-    let offsets: Vec<_> = offsets
-        .outer_iter()
-        .map(|r| nalgebra::Vector3::new(r[0], r[1], r[2]))
-        .collect();
-    let rotations = rotation_rows(rotations)?;
-    let frames = core::forward_tree(&parents, &offsets, &rotations).map_err(PyCoreError)?;
-    Ok((
-        positions_array(py, &frames),
-        rotations_array(py, frames.iter().map(|t| t.rotation)),
-    ))
+    guard("forward_kinematics", || {
+        let (offsets, rotations) = (offsets.as_array(), rotations.as_array());
+        let n = parents.len();
+        if offsets.shape() != [n, 3] || rotations.shape() != [n, 4] {
+            return Err(crate::errors::input_error(
+                "offsets",
+                format!(
+                    "offsets {:?} and rotations {:?} must have shapes ({n}, 3) and ({n}, 4)",
+                    offsets.shape(),
+                    rotations.shape()
+                ),
+            ));
+        }
+        let offsets: Vec<_> = offsets
+            .outer_iter()
+            .map(|r| nalgebra::Vector3::new(r[0], r[1], r[2]))
+            .collect();
+        let rotations = rotation_rows(rotations)?;
+        let frames = core::forward_tree(&parents, &offsets, &rotations).map_err(PyCoreError)?;
+        Ok((
+            positions_array(py, &frames),
+            rotations_array(py, frames.iter().map(|t| t.rotation)),
+        ))
+    })
 }

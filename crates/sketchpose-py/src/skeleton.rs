@@ -1,6 +1,7 @@
 //! `Skeleton`: the core skeleton behind a thin, NumPy-friendly class.
 
 use crate::errors::{invalid_skeleton, PyCoreError};
+use crate::panics::guard;
 use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
 use numpy::ndarray::{Array2, ArrayView2};
 use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
@@ -152,54 +153,64 @@ impl PySkeleton {
     /// `mass_kg`, `com_local`, `limit`, `torso`), parents first.
     #[new]
     fn new(joints: Vec<Bound<'_, PyDict>>) -> PyResult<Self> {
-        let joints = joints.iter().map(joint).collect::<PyResult<Vec<_>>>()?;
-        Ok(Self {
-            inner: core::Skeleton::new(joints).map_err(PyCoreError)?,
+        guard("Skeleton.new", || {
+            let joints = joints.iter().map(joint).collect::<PyResult<Vec<_>>>()?;
+            Ok(Self {
+                inner: core::Skeleton::new(joints).map_err(PyCoreError)?,
+            })
         })
     }
 
-    fn __len__(&self) -> usize {
-        self.inner.len()
+    fn __len__(&self) -> PyResult<usize> {
+        guard("Skeleton.__len__", || Ok(self.inner.len()))
     }
 
     #[getter]
-    fn names(&self) -> Vec<String> {
-        self.inner.joints().iter().map(|j| j.name.clone()).collect()
+    fn names(&self) -> PyResult<Vec<String>> {
+        guard("Skeleton.names", || {
+            Ok(self.inner.joints().iter().map(|j| j.name.clone()).collect())
+        })
     }
 
     #[getter]
-    fn parents(&self) -> Vec<Option<usize>> {
-        self.inner.joints().iter().map(|j| j.parent).collect()
+    fn parents(&self) -> PyResult<Vec<Option<usize>>> {
+        guard("Skeleton.parents", || {
+            Ok(self.inner.joints().iter().map(|j| j.parent).collect())
+        })
     }
 
     #[getter]
-    fn mass_kg(&self) -> f64 {
-        self.inner.mass_kg()
+    fn mass_kg(&self) -> PyResult<f64> {
+        guard("Skeleton.mass_kg", || Ok(self.inner.mass_kg()))
     }
 
     /// The index of joint `name`, or None.
-    fn find(&self, name: &str) -> Option<usize> {
-        self.inner.find(name)
+    fn find(&self, name: &str) -> PyResult<Option<usize>> {
+        guard("Skeleton.find", || Ok(self.inner.find(name)))
     }
 
     /// The rotating joints of the limb that moves `effector`, root first.
     fn chain(&self, effector: usize) -> PyResult<Vec<usize>> {
-        if effector >= self.inner.len() {
-            return Err(invalid_skeleton(format!(
-                "joint index {effector} does not exist"
-            )));
-        }
-        Ok(core::Chain::for_effector(&self.inner, effector, "joint")
-            .map_err(PyCoreError)?
-            .joints)
+        guard("Skeleton.chain", || {
+            if effector >= self.inner.len() {
+                return Err(invalid_skeleton(format!(
+                    "joint index {effector} does not exist"
+                )));
+            }
+            Ok(core::Chain::for_effector(&self.inner, effector, "joint")
+                .map_err(PyCoreError)?
+                .joints)
+        })
     }
 
     /// Rest bone direction of each joint in its own frame, shape (n, 3).
-    fn bones<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
-        rows(
-            py,
-            (0..self.inner.len()).map(|i| self.inner.bone(i).into_inner().into()),
-        )
+    fn bones<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        guard("Skeleton.bones", || {
+            Ok(rows(
+                py,
+                (0..self.inner.len()).map(|i| self.inner.bone(i).into_inner().into()),
+            ))
+        })
     }
 
     /// Forward kinematics: `(positions (n, 3), world_rotations (n, 4))` for local
@@ -212,31 +223,33 @@ impl PySkeleton {
         root_rotation: Option<PyReadonlyArray1<'py, f64>>,
         root_translation: Option<PyReadonlyArray1<'py, f64>>,
     ) -> PyResult<(Array<'py>, Array<'py>)> {
-        let locals = local_rotations.as_array();
-        if locals.shape() != [self.inner.len(), 4] {
-            return Err(invalid_skeleton(format!(
-                "local_rotations must have shape ({}, 4), got {:?}",
-                self.inner.len(),
-                locals.shape()
-            )));
-        }
-        let local_rotations = rotation_rows(locals)?;
-        let rotation = match root_rotation {
-            Some(r) => quaternion(&r.as_array().to_vec(), "root_rotation")?,
-            None => UnitQuaternion::identity(),
-        };
-        let translation = match root_translation {
-            Some(t) => vector3(t.as_array().to_vec(), "root_translation")?,
-            None => Vector3::zeros(),
-        };
-        let pose = core::Pose {
-            world_from_model: Isometry3::from_parts(Translation3::from(translation), rotation),
-            local_rotations,
-        };
-        let frames = self.inner.forward(&pose);
-        Ok((
-            positions_array(py, &frames),
-            rotations_array(py, frames.iter().map(|t| t.rotation)),
-        ))
+        guard("Skeleton.forward", || {
+            let locals = local_rotations.as_array();
+            if locals.shape() != [self.inner.len(), 4] {
+                return Err(invalid_skeleton(format!(
+                    "local_rotations must have shape ({}, 4), got {:?}",
+                    self.inner.len(),
+                    locals.shape()
+                )));
+            }
+            let local_rotations = rotation_rows(locals)?;
+            let rotation = match root_rotation {
+                Some(r) => quaternion(&r.as_array().to_vec(), "root_rotation")?,
+                None => UnitQuaternion::identity(),
+            };
+            let translation = match root_translation {
+                Some(t) => vector3(t.as_array().to_vec(), "root_translation")?,
+                None => Vector3::zeros(),
+            };
+            let pose = core::Pose {
+                world_from_model: Isometry3::from_parts(Translation3::from(translation), rotation),
+                local_rotations,
+            };
+            let frames = self.inner.forward(&pose);
+            Ok((
+                positions_array(py, &frames),
+                rotations_array(py, frames.iter().map(|t| t.rotation)),
+            ))
+        })
     }
 }

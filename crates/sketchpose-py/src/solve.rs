@@ -2,6 +2,7 @@
 //! (the package turns them into the v1 JSON with joint names).
 
 use crate::errors::{input_error, method_named, PyCoreError};
+use crate::panics::guard;
 use crate::skeleton::{positions_array, rotations_array, xyzw, PySkeleton};
 use nalgebra::Vector2;
 use numpy::ndarray::Array2;
@@ -158,117 +159,119 @@ pub(crate) fn solve<'py>(
     skeleton: &PySkeleton,
     request: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let SolveArgs {
-        image_size,
-        orient,
-        targets,
-        camera,
-        focal_px,
-        principal_px,
-        solutions,
-        method,
-        max_iterations,
-        tolerance,
-        view,
-    } = SolveArgs::from_kwargs(request)?;
-    let camera = match (camera.as_str(), focal_px) {
-        ("weak-perspective", _) => core::CameraModel::WeakPerspective,
-        ("perspective", Some(focal_px)) => core::CameraModel::Perspective { focal_px },
-        ("perspective", None) => {
-            return Err(input_error(
-                "camera.focal_px",
-                "a perspective camera needs focal_px".into(),
-            ))
-        }
-        (other, _) => {
-            return Err(input_error(
-                "camera.model",
-                format!(
-                    "unknown camera model '{other}'; expected 'weak-perspective' or 'perspective'"
-                ),
-            ))
-        }
-    };
-    let method = method_named(&method)?;
-    if !(tolerance.is_finite() && tolerance > 0.0) {
-        return Err(input_error(
-            "tolerance",
-            format!("must be a positive number, got {tolerance}"),
-        ));
-    }
-    let request = core::Request {
-        principal: principal_px.map(|(x, y)| Vector2::new(x, y)),
-        solutions,
-        method,
-        solver: core::SolverOptions {
+    guard("solve", || {
+        let SolveArgs {
+            image_size,
+            orient,
+            targets,
+            camera,
+            focal_px,
+            principal_px,
+            solutions,
+            method,
             max_iterations,
             tolerance,
-            ..Default::default()
-        },
-        ..core::Request::new(
-            [image_size.0, image_size.1],
-            camera,
-            orient.into_iter().map(mark).collect(),
-            targets
-                .into_iter()
-                .map(|(joint, x, y, via)| core::Target {
-                    joint,
-                    pixel: Vector2::new(x, y),
-                    via: via.into_iter().map(mark).collect(),
-                })
-                .collect(),
-        )
-    };
-    let skeleton = &skeleton.inner;
-    let response = py
-        .allow_threads(|| core::solve_in_view(skeleton, &request, view))
-        .map_err(PyCoreError)?;
-
-    let out = PyDict::new(py);
-    out.set_item(
-        intern!(py, "orientation"),
-        orientation(py, &response.orientation)?,
-    )?;
-    let alternatives = PyList::empty(py);
-    for o in &response.alternatives {
-        alternatives.append(orientation(py, o)?)?;
-    }
-    out.set_item(intern!(py, "alternatives"), alternatives)?;
-    let limbs = PyList::empty(py);
-    for l in &response.limbs {
-        let d = PyDict::new(py);
-        d.set_item(intern!(py, "target"), l.target)?;
-        d.set_item(intern!(py, "chain"), l.chain.joints.clone())?;
-        let sols = PyList::empty(py);
-        for s in &l.solutions {
-            sols.append(limb_solution(py, s)?)?;
+            view,
+        } = SolveArgs::from_kwargs(request)?;
+        let camera = match (camera.as_str(), focal_px) {
+            ("weak-perspective", _) => core::CameraModel::WeakPerspective,
+            ("perspective", Some(focal_px)) => core::CameraModel::Perspective { focal_px },
+            ("perspective", None) => {
+                return Err(input_error(
+                    "camera.focal_px",
+                    "a perspective camera needs focal_px".into(),
+                ))
+            }
+            (other, _) => {
+                return Err(input_error(
+                    "camera.model",
+                    format!(
+                    "unknown camera model '{other}'; expected 'weak-perspective' or 'perspective'"
+                ),
+                ))
+            }
+        };
+        let method = method_named(&method)?;
+        if !(tolerance.is_finite() && tolerance > 0.0) {
+            return Err(input_error(
+                "tolerance",
+                format!("must be a positive number, got {tolerance}"),
+            ));
         }
-        d.set_item(intern!(py, "solutions"), sols)?;
-        limbs.append(d)?;
-    }
-    out.set_item(intern!(py, "limbs"), limbs)?;
-    let bodies = PyList::empty(py);
-    for b in &response.solutions {
-        let frames = skeleton.forward(&b.pose);
-        let d = PyDict::new(py);
-        d.set_item(intern!(py, "limbs"), b.limbs.clone())?;
-        d.set_item(intern!(py, "work_j"), b.work.work_j)?;
-        d.set_item(intern!(py, "net_potential_j"), b.work.net_potential_j)?;
-        d.set_item(intern!(py, "error_px"), b.error_px)?;
-        d.set_item(intern!(py, "converged"), b.converged)?;
-        d.set_item(intern!(py, "iterations"), b.iterations)?;
-        d.set_item(intern!(py, "time_us"), b.time_us)?;
-        d.set_item(
-            intern!(py, "local_rotations"),
-            rotations_array(py, b.pose.local_rotations.iter().copied()),
+        let request = core::Request {
+            principal: principal_px.map(|(x, y)| Vector2::new(x, y)),
+            solutions,
+            method,
+            solver: core::SolverOptions {
+                max_iterations,
+                tolerance,
+                ..Default::default()
+            },
+            ..core::Request::new(
+                [image_size.0, image_size.1],
+                camera,
+                orient.into_iter().map(mark).collect(),
+                targets
+                    .into_iter()
+                    .map(|(joint, x, y, via)| core::Target {
+                        joint,
+                        pixel: Vector2::new(x, y),
+                        via: via.into_iter().map(mark).collect(),
+                    })
+                    .collect(),
+            )
+        };
+        let skeleton = &skeleton.inner;
+        let response = py
+            .allow_threads(|| core::solve_in_view(skeleton, &request, view))
+            .map_err(PyCoreError)?;
+
+        let out = PyDict::new(py);
+        out.set_item(
+            intern!(py, "orientation"),
+            orientation(py, &response.orientation)?,
         )?;
-        d.set_item(
-            intern!(py, "world_rotations"),
-            rotations_array(py, frames.iter().map(|t| t.rotation)),
-        )?;
-        d.set_item(intern!(py, "positions"), positions_array(py, &frames))?;
-        bodies.append(d)?;
-    }
-    out.set_item(intern!(py, "solutions"), bodies)?;
-    Ok(out)
+        let alternatives = PyList::empty(py);
+        for o in &response.alternatives {
+            alternatives.append(orientation(py, o)?)?;
+        }
+        out.set_item(intern!(py, "alternatives"), alternatives)?;
+        let limbs = PyList::empty(py);
+        for l in &response.limbs {
+            let d = PyDict::new(py);
+            d.set_item(intern!(py, "target"), l.target)?;
+            d.set_item(intern!(py, "chain"), l.chain.joints.clone())?;
+            let sols = PyList::empty(py);
+            for s in &l.solutions {
+                sols.append(limb_solution(py, s)?)?;
+            }
+            d.set_item(intern!(py, "solutions"), sols)?;
+            limbs.append(d)?;
+        }
+        out.set_item(intern!(py, "limbs"), limbs)?;
+        let bodies = PyList::empty(py);
+        for b in &response.solutions {
+            let frames = skeleton.forward(&b.pose);
+            let d = PyDict::new(py);
+            d.set_item(intern!(py, "limbs"), b.limbs.clone())?;
+            d.set_item(intern!(py, "work_j"), b.work.work_j)?;
+            d.set_item(intern!(py, "net_potential_j"), b.work.net_potential_j)?;
+            d.set_item(intern!(py, "error_px"), b.error_px)?;
+            d.set_item(intern!(py, "converged"), b.converged)?;
+            d.set_item(intern!(py, "iterations"), b.iterations)?;
+            d.set_item(intern!(py, "time_us"), b.time_us)?;
+            d.set_item(
+                intern!(py, "local_rotations"),
+                rotations_array(py, b.pose.local_rotations.iter().copied()),
+            )?;
+            d.set_item(
+                intern!(py, "world_rotations"),
+                rotations_array(py, frames.iter().map(|t| t.rotation)),
+            )?;
+            d.set_item(intern!(py, "positions"), positions_array(py, &frames))?;
+            bodies.append(d)?;
+        }
+        out.set_item(intern!(py, "solutions"), bodies)?;
+        Ok(out)
+    })
 }

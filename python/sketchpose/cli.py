@@ -12,6 +12,7 @@ import shutil
 import sys
 import tempfile
 import traceback
+import warnings
 from collections.abc import Sequence
 from functools import cached_property
 from pathlib import Path
@@ -173,7 +174,7 @@ def _read_request(path: Path) -> PoseRequest:
     try:
         text = path.read_bytes()
     except OSError as e:
-        _fail(f"cannot read {path}: {e.strerror}")
+        raise InputError("request", f"cannot read {path}: {e.strerror}") from None
     return parse_request(text)
 
 
@@ -548,16 +549,23 @@ def main(argv: Sequence[str] | None = None) -> None:
     import numpy as np  # every command poses or reads rigs, so it loads NumPy anyway
 
     np.set_printoptions(suppress=True)
-    try:
-        args.run(args)
-    except InputError as e:
-        _fail(str(e))
-    except OSError as e:
-        _fail(f"{e.filename or ''}: {e.strerror or e}".strip(": "))
-    except KeyboardInterrupt:
-        _fail("interrupted")
-    except Exception as e:  # a defect of sketchpose, never the user's input
-        _internal_error(e)
+    # A warning that NumPy, SciPy or pygltflib gives while reading a bad file would come
+    # before the error line: warnings are held, dropped when the command fails (its one
+    # line says what is wrong) and shown once it succeeds. The server shows its own live.
+    held = args.run is not _cmd_serve
+    with warnings.catch_warnings(record=held) as caught:
+        try:
+            args.run(args)
+        except InputError as e:
+            _fail(str(e))
+        except OSError as e:
+            _fail(f"{e.filename or ''}: {e.strerror or e}".strip(": "))
+        except KeyboardInterrupt:
+            _fail("interrupted")
+        except Exception as e:  # a defect of sketchpose, never the user's input
+            _internal_error(e)
+    for w in caught or []:
+        warnings.showwarning(w.message, w.category, w.filename, w.lineno)
 
 
 if __name__ == "__main__":

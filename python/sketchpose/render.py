@@ -23,6 +23,7 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 from sketchpose.atomic import atomic_path
+from sketchpose.errors import InputError
 
 __all__ = ["MARK_STYLES", "OverlayLayout", "overlay_layout", "overlay_png", "views_png"]
 
@@ -32,7 +33,8 @@ Point = tuple[float, float]
 SUPERSAMPLE = 2  # drawn this many times larger, then reduced: anti-aliasing
 _OVERLAY_LONG_SIDE_PX = 1200  # the overlay's image area aims at this long side ...
 _OVERLAY_MAX_SCALE = 3.0  # ... without magnifying a small drawing more than 3x
-_OVERLAY_MIN_SCALE = 0.25
+_OVERLAY_MIN_SCALE = 0.25  # ... nor reduce a large photograph by more than 4x ...
+_OVERLAY_MAX_LONG_SIDE_PX = 3000  # ... unless its long side would exceed this: memory stays bounded
 
 MARK_STYLES: dict[str, dict[str, Any]] = {
     "orient": {"label": "orientation mark", "marker": "o", "color": "#1f77b4", "size": 13},
@@ -86,12 +88,13 @@ def overlay_layout(width: int, height: int, *, title: str | None = None) -> Over
     """The layout :func:`overlay_png` uses for an image of ``width`` x ``height`` pixels.
 
     Small drawings are magnified (up to 3x, aiming at a 1200-pixel long side); large
-    photographs are reduced to about that size.
+    photographs are reduced to about that size (at most 4x), and the long side never
+    exceeds 3000 pixels, whatever the image size.
     """
     if width <= 0 or height <= 0:
         raise ValueError(f"image size must be positive, got {width}x{height}")
     scale = _OVERLAY_LONG_SIDE_PX / max(width, height)
-    scale = min(_OVERLAY_MAX_SCALE, max(_OVERLAY_MIN_SCALE, scale))
+    scale = min(_OVERLAY_MAX_SCALE, max(_OVERLAY_MIN_SCALE, scale), _OVERLAY_MAX_LONG_SIDE_PX / max(width, height))
     width_px = max(1, round(width * scale))
     image_px = max(1, round(height * scale))
     rows = math.ceil((len(MARK_STYLES) + 1) / _legend_columns(width_px))  # + skeleton
@@ -218,8 +221,13 @@ def _save(image: Image.Image, path: StrPath) -> None:
 
 
 def _read_picture(image_path: StrPath) -> Image.Image:
-    """The picture in RGB, transparent parts composited on white."""
-    with Image.open(image_path) as im:
+    """The picture in RGB, transparent parts composited on white; one over Pillow's
+    decompression-bomb limit is refused before it is decoded."""
+    try:
+        opened = Image.open(image_path)
+    except Image.DecompressionBombError as e:
+        raise InputError("image.path", f"{image_path}: {e}") from None
+    with opened as im:
         im.load()
         if im.mode in ("RGBA", "LA", "PA") or (im.mode == "P" and "transparency" in im.info):
             rgba = im.convert("RGBA")

@@ -35,6 +35,7 @@ from scipy.spatial.transform import Rotation
 from .. import _native
 from ..actors.default import DEFAULT_MASS_KG, DEFAULT_STATURE_M, default_joints
 from ..errors import InputError, RigError
+from .bvh import MAX_OFFSET
 from .rig import FloatArray, Rig
 from .roles import SHARED_ROLES, assign_roles
 
@@ -139,6 +140,18 @@ def _mapped_limit(limit: Mapping, frame: Rotation, share: int) -> dict:
     }
 
 
+def _check_offsets(rig: Rig) -> None:
+    """Every offset and tip within ``MAX_OFFSET`` file units (at most as many metres in
+    any of ``UNITS``): SciPy would otherwise meet the overflow as a zero quaternion."""
+    for j, name in enumerate(rig.names):
+        for what, v in (("offset", rig.offsets[j]), ("tip", rig.tips[j])):
+            if v is not None and not np.abs(v).max() <= MAX_OFFSET:
+                raise RigError(
+                    f"{rig.path or rig.name}: joint '{name}': its {what} {np.abs(v).max():g} is beyond"
+                    f" the largest supported, {MAX_OFFSET:g} file units"
+                )
+
+
 def rig_actor_joints(
     rig: Rig,
     *,
@@ -149,6 +162,7 @@ def rig_actor_joints(
     """The actor's joint dicts (as ``Actor(joints)`` takes them) and its binding to ``rig``."""
     if unit is not None and unit not in UNITS:
         raise RigError(f"unknown unit '{unit}'; expected one of {', '.join(UNITS)}", "unit")
+    _check_offsets(rig)
     roles = assign_roles(rig.names, rig.parents, mapping)
     rest_file = rig.rest_positions()
     C = _axes(rig, roles, rest_file)

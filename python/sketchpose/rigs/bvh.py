@@ -35,6 +35,9 @@ FloatArray = npt.NDArray[np.float64]
 POSITION_CHANNELS = ("Xposition", "Yposition", "Zposition")
 ROTATION_CHANNELS = ("Xrotation", "Yrotation", "Zrotation")
 MAX_JOINTS = 10_000
+MAX_OFFSET = 1e6
+"""The largest offset coordinate a rig may have, in file units (1 km in millimetres):
+beyond it the rest pose's sums overflow long before they mean anything."""
 
 
 @dataclass
@@ -154,6 +157,15 @@ class _Tokens:
         return int(tok)
 
 
+def _offset(t: _Tokens, what: str) -> FloatArray:
+    """An ``OFFSET`` line's three numbers, each at most ``MAX_OFFSET`` in magnitude."""
+    line = t.expect("OFFSET")
+    offset = np.array([t.number(f"{what}: OFFSET") for _ in range(3)])
+    if np.abs(offset).max() > MAX_OFFSET:
+        raise t.fail(f"{what}: OFFSET {np.abs(offset).max():g} is beyond the largest supported, {MAX_OFFSET:g}", line)
+    return offset
+
+
 def parse_bvh(text: str, source: str = "<bvh>") -> Bvh:
     """Parses BVH text; ``RigError`` naming ``source`` and the line for anything wrong."""
     t = _Tokens(text, source)
@@ -169,8 +181,7 @@ def parse_bvh(text: str, source: str = "<bvh>") -> Bvh:
             name, parent = pending
             pending = None
             t.expect("{")
-            t.expect("OFFSET")
-            offset = np.array([t.number(f"{name}: OFFSET") for _ in range(3)])
+            offset = _offset(t, name)
             t.expect("CHANNELS")
             count = t.integer(f"{name}: the channel count")
             if count not in (0, 3, 6):
@@ -208,8 +219,7 @@ def parse_bvh(text: str, source: str = "<bvh>") -> Bvh:
             if owner is None or joints[owner].end_site is not None:
                 raise t.fail("unsupported feature: more than one End Site on a joint, or a nested one", line)
             t.expect("{")
-            t.expect("OFFSET")
-            joints[owner].end_site = np.array([t.number("End Site: OFFSET") for _ in range(3)])
+            joints[owner].end_site = _offset(t, f"{joints[owner].name}: End Site")
             t.expect("}")
         elif tok == "ROOT":
             raise t.fail("unsupported feature: more than one ROOT (several skeletons in one file)", line)

@@ -94,7 +94,9 @@ def overlay_layout(width: int, height: int, *, title: str | None = None) -> Over
     if width <= 0 or height <= 0:
         raise ValueError(f"image size must be positive, got {width}x{height}")
     scale = _OVERLAY_LONG_SIDE_PX / max(width, height)
-    scale = min(_OVERLAY_MAX_SCALE, max(_OVERLAY_MIN_SCALE, scale), _OVERLAY_MAX_LONG_SIDE_PX / max(width, height))
+    scale = min(
+        _OVERLAY_MAX_SCALE, max(_OVERLAY_MIN_SCALE, scale), _OVERLAY_MAX_LONG_SIDE_PX / max(width, height)
+    )
     width_px = max(1, round(width * scale))
     image_px = max(1, round(height * scale))
     rows = math.ceil((len(MARK_STYLES) + 1) / _legend_columns(width_px))  # + skeleton

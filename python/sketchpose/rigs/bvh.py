@@ -162,7 +162,9 @@ def _offset(t: _Tokens, what: str) -> FloatArray:
     line = t.expect("OFFSET")
     offset = np.array([t.number(f"{what}: OFFSET") for _ in range(3)])
     if np.abs(offset).max() > MAX_OFFSET:
-        raise t.fail(f"{what}: OFFSET {np.abs(offset).max():g} is beyond the largest supported, {MAX_OFFSET:g}", line)
+        raise t.fail(
+            f"{what}: OFFSET {np.abs(offset).max():g} is beyond the largest supported, {MAX_OFFSET:g}", line
+        )
     return offset
 
 

@@ -93,7 +93,9 @@ def read_gltf_rig(path: str | os.PathLike[str], skin: int = 0) -> Rig:
     parent_of: dict[int, int] = {}
     for i, node in enumerate(nodes):
         if not isinstance(node, pygltflib.Node):  # pygltflib keeps a null entry as None
-            raise RigError(f"{p}: node {i} is {type(node).__name__ if node is not None else 'null'}, not an object")
+            raise RigError(
+                f"{p}: node {i} is {type(node).__name__ if node is not None else 'null'}, not an object"
+            )
         for c in node.children or []:
             if not isinstance(c, int) or not 0 <= c < len(nodes):
                 raise RigError(f"{p}: node {i} has a child {c!r} that does not exist")

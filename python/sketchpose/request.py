@@ -100,8 +100,9 @@ class Image(BaseModel):
 
     ``width`` and ``height`` (pixels, integers from 1 to ``MAX_IMAGE_SIDE_PX``, a million)
     define the mark coordinate frame: the origin is the top-left corner, x grows to the
-    right and y downwards, and a mark must lie in ``[0, width] x [0, height]``. ``path`` optionally names the picture file
-    (relative paths are relative to the request file); it is only used for overlays.
+    right and y downwards, and a mark must lie in ``[0, width] x [0, height]``. ``path``
+    optionally names the picture file (relative paths are relative to the request file);
+    it is only used for overlays.
     """
 
     model_config = _CONFIG

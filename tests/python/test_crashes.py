@@ -3,6 +3,7 @@ with is refused with one line naming its field, or handled within bounded memory
 
 from __future__ import annotations
 
+import contextlib
 import json
 import struct
 import subprocess
@@ -120,7 +121,7 @@ def test_solve_raises_nothing_but_input_errors(actor, scale, wild, focal, princi
         wx, wy = next(values), next(values)
         marks.append((actor.index(name), x * scale if wx is None else wx, y * scale if wy is None else wy))
     size = tuple(475 * scale if w is None else w for w in (next(values), next(values)))
-    try:
+    with contextlib.suppress(sp.InputError):
         _native.solve(
             actor.skeleton,
             image_size=size,
@@ -132,8 +133,6 @@ def test_solve_raises_nothing_but_input_errors(actor, scale, wild, focal, princi
             solutions=solutions,
             view=view,
         )
-    except sp.InputError:
-        pass
 
 
 # ------------------------------------------------------------------ pictures and overlays
@@ -157,7 +156,7 @@ def _png_claiming(width: int, height: int) -> bytes:
 def test_a_decompression_bomb_is_an_input_error_naming_image_path(tmp_path: Path) -> None:
     bomb = tmp_path / "bomb.png"
     bomb.write_bytes(_png_claiming(100_000, 100_000))
-    assert 100_000**2 > 2 * Image.MAX_IMAGE_PIXELS  # past Pillow's error limit
+    assert 2 * Image.MAX_IMAGE_PIXELS < 100_000**2  # past Pillow's error limit
     with pytest.raises(sp.InputError) as e:
         render.overlay_png(tmp_path / "o.png", width=100, height=100, image_path=bomb, marks=[], bones_px=[])
     assert e.value.field == "image.path"

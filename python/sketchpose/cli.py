@@ -11,6 +11,7 @@ import json
 import sys
 import tempfile
 import traceback
+import warnings
 from collections.abc import Sequence
 from functools import cached_property
 from pathlib import Path
@@ -194,7 +195,7 @@ def _read_request(path: Path) -> PoseRequest:
     try:
         text = path.read_bytes()
     except OSError as e:
-        _fail(f"cannot read {path}: {e.strerror}")
+        raise InputError("request", f"cannot read {path}: {e.strerror}") from None
     return parse_request(text)
 
 
@@ -206,7 +207,7 @@ def _image_for(req: PoseRequest, base: Path, outside_ok: bool = False) -> Path |
     """The request's picture: inside the request file's folder (after resolving links)
     unless ``outside_ok``, and a regular file of at most ``MAX_IMAGE_BYTES``, all checked
     before it is opened: a request file cannot make the CLI read any file of the user's."""
-    from .local_file import local_file
+    from .local_file import NotLocal, local_file
 
     if req.image.path is None:
         return None
@@ -214,7 +215,7 @@ def _image_for(req: PoseRequest, base: Path, outside_ok: bool = False) -> Path |
         return local_file(
             base, req.image.path, limit=MAX_IMAGE_BYTES, outside_ok=outside_ok, how="--allow-image-outside"
         )
-    except ValueError as e:
+    except NotLocal as e:
         raise InputError("image.path", str(e)) from None
 
 
@@ -594,16 +595,23 @@ def main(argv: Sequence[str] | None = None) -> None:
     import numpy as np  # every command poses or reads rigs, so it loads NumPy anyway
 
     np.set_printoptions(suppress=True)
-    try:
-        args.run(args)
-    except InputError as e:
-        _fail(str(e))
-    except OSError as e:
-        _fail(f"{e.filename or ''}: {e.strerror or e}".strip(": "))
-    except KeyboardInterrupt:
-        _fail("interrupted")
-    except Exception as e:  # a defect of sketchpose, never the user's input
-        _internal_error(e)
+    # A warning that NumPy, SciPy or pygltflib gives while reading a bad file would come
+    # before the error line: warnings are held, dropped when the command fails (its one
+    # line says what is wrong) and shown once it succeeds. The server shows its own live.
+    held = args.run is not _cmd_serve
+    with warnings.catch_warnings(record=held) as caught:
+        try:
+            args.run(args)
+        except InputError as e:
+            _fail(str(e))
+        except OSError as e:
+            _fail(f"{e.filename or ''}: {e.strerror or e}".strip(": "))
+        except KeyboardInterrupt:
+            _fail("interrupted")
+        except Exception as e:  # a defect of sketchpose, never the user's input
+            _internal_error(e)
+    for w in caught or []:
+        warnings.showwarning(w.message, w.category, w.filename, w.lineno)
 
 
 if __name__ == "__main__":

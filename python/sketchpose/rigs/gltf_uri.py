@@ -17,7 +17,7 @@ from typing import Any
 from urllib.parse import unquote, urlsplit
 
 from ..errors import RigError
-from ..local_file import read_local_file
+from ..local_file import NotLocal, read_local_file
 
 __all__ = ["MAX_BUFFER_BYTES", "buffer_bytes", "embedded_only"]
 
@@ -45,7 +45,7 @@ def buffer_bytes(uri: Any, folder: Path, where: str) -> bytes:
         raise RigError(f"{where}: {uri[:60]!r}: only data: URIs and paths beside the file are read")
     try:
         return read_local_file(folder, unquote(uri), limit=MAX_BUFFER_BYTES)
-    except ValueError as e:
+    except NotLocal as e:
         raise RigError(f"{where}: {e}") from None
 
 

@@ -17,6 +17,10 @@ from .result import Orientation, PoseResult, from_native
 
 __all__ = ["orient", "pose"]
 
+_MAX_VIEW = 64
+"""A bound on ``view`` checked before solving (the marks give at most a few views), so
+that no integer too large for the core reaches it."""
+
 
 def _joint(actor: Actor, name: str, field: str, i: int) -> int:
     """``actor.index(name, f"{field}[{i}].joint")``, the field formatted only on failure:
@@ -54,8 +58,8 @@ def pose(
     sketchpose.errors.InputError: view: no view 9; these marks give 2 (0 to 1)
     """
     req = request if isinstance(request, PoseRequest) else parse_request(request)
-    if not (isinstance(view, int) and view >= 0):
-        raise InputError("view", f"must be an integer >= 0, got {view!r}")
+    if not (isinstance(view, int) and 0 <= view <= _MAX_VIEW):
+        raise InputError("view", f"must be an integer from 0 to {_MAX_VIEW}, got {view!r:.40}")
     camera = req.camera
     raw = _native.solve(
         actor.skeleton,

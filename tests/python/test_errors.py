@@ -71,6 +71,7 @@ def test_other_bad_inputs_are_input_errors(actor, tmp_path: Path) -> None:
         lambda: sp.Actor.load(tmp_path / "absent.bvh"),
         lambda: sp.Actor.default(stature_m=-1),
         lambda: sp.pose(actor, sp.demo_request(), view=7),
+        lambda: sp.pose(actor, sp.demo_request(), view=2**70),
         lambda: sp.parse_request("{not json"),
         lambda: sp.Actor([{"name": "a"}]),
         lambda: actor.index("Tail"),

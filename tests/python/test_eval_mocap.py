@@ -145,3 +145,57 @@ def test_eval_mocap_without_clips(tmp_path: Path) -> None:
     assert r.returncode == 2 and "no .bvh files" in r.stderr
     r = run_cli("eval", "mocap", str(tmp_path / "missing.bvh"), "-o", str(tmp_path / "x"))
     assert r.returncode == 2 and "none of the clips" in r.stderr
+
+
+def test_a_report_is_replaced_whole_or_not_at_all(tmp_path: Path, monkeypatch) -> None:
+    """A failure while a new report replaces the old one leaves one whole report, never a
+    mix: the plots fail after the CSV and the Markdown are written, then a rename fails
+    after the first file is switched."""
+    import contextlib
+    import os
+
+    from sketchpose.evaluate import report
+
+    def set_of(tag: str, fail: bool = False) -> None:
+        monkeypatch.setattr(report, "_csv", lambda run: tag)
+        monkeypatch.setattr(report, "_markdown", lambda run, command: tag)
+
+        def plots(run, folder: Path) -> None:
+            (folder / "error_vs_noise.png").write_text(tag)
+            if fail:
+                raise RuntimeError("disk full")
+            (folder / "top1_vs_best.png").write_text(tag)
+
+        monkeypatch.setattr(report, "_plots", plots)
+
+    def contents() -> set[str]:
+        assert sorted(p.name for p in out.iterdir()) == sorted(report.REPORT_NAMES)
+        return {(out / n).read_text() for n in report.REPORT_NAMES}
+
+    out = tmp_path / "eval"
+    set_of("A")
+    report.write_report(None, out, "eval")  # type: ignore[arg-type]
+    set_of("B", fail=True)
+    with pytest.raises(RuntimeError):
+        report.write_report(None, out, "eval")  # type: ignore[arg-type]
+    assert contents() == {"A"}
+
+    calls = []
+    real_replace = os.replace
+
+    def flaky(real):
+        def replace(source, destination, *args, **kwargs):
+            if Path(destination).parent == out:  # a file switched into the report folder
+                calls.append(destination)
+                if len(calls) == 2:
+                    raise OSError("injected between two files")
+            return real(source, destination, *args, **kwargs)
+
+        return replace
+
+    monkeypatch.setattr(os, "replace", flaky(real_replace))  # Path.replace calls it
+    set_of("C")
+    with contextlib.suppress(OSError):
+        report.write_report(None, out, "eval")  # type: ignore[arg-type]
+    assert contents() in ({"A"}, {"C"})
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".sketchpose")]

@@ -5,8 +5,6 @@ from __future__ import annotations
 import csv
 import io
 import math
-import shutil
-import tempfile
 from collections import defaultdict
 from collections.abc import Iterable
 from dataclasses import asdict, fields
@@ -16,7 +14,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from ..atomic import atomic_path, write_atomic
+from ..atomic import atomic_folder, atomic_path, write_atomic
 from .mocap import MocapRun, Sample
 
 __all__ = ["GOALS", "summary_table", "write_report"]
@@ -201,17 +199,14 @@ def _markdown(run: MocapRun, command: str) -> str:
     return "\n".join(parts)
 
 
+REPORT_NAMES = ("report.md", "results.csv", "error_vs_noise.png", "top1_vs_best.png")
+
+
 def write_report(run: MocapRun, out: Path, command: str) -> list[Path]:
-    """Writes report.md, results.csv and the plots into ``out``, all or nothing."""
-    out.mkdir(parents=True, exist_ok=True)
-    scratch = Path(tempfile.mkdtemp(prefix=".sketchpose-", dir=out))
-    names = ["report.md", "results.csv", "error_vs_noise.png", "top1_vs_best.png"]
-    try:
+    """Writes report.md, results.csv and the plots into ``out`` as one set: a reader of
+    ``out`` sees the old report or the new one, whole (``atomic_folder``)."""
+    with atomic_folder(out, lambda name: name in REPORT_NAMES) as scratch:
         write_atomic(scratch / "results.csv", _csv(run))
         write_atomic(scratch / "report.md", _markdown(run, command))
         _plots(run, scratch)
-        for name in names:
-            (scratch / name).replace(out / name)
-    finally:
-        shutil.rmtree(scratch, ignore_errors=True)
-    return [out / n for n in names]
+    return [out / n for n in REPORT_NAMES]

@@ -15,6 +15,7 @@ import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from PIL import Image
+from support.glb import read_glb, write_glb
 
 import sketchpose as sp
 from sketchpose import _native, render
@@ -182,23 +183,11 @@ def test_a_huge_image_renders_a_bounded_overlay(tmp_path: Path) -> None:
 # ------------------------------------------------------------------ rigs
 
 
-def _glb_json(data: bytes) -> tuple[dict, bytes]:
-    length = struct.unpack_from("<I", data, 12)[0]
-    return json.loads(data[20 : 20 + length]), data[20 + length :]
-
-
-def _glb(doc: dict, rest: bytes) -> bytes:
-    text = json.dumps(doc).encode()
-    text += b" " * (-len(text) % 4)
-    body = struct.pack("<I4s", len(text), b"JSON") + text + rest
-    return struct.pack("<4sII", b"glTF", 2, 12 + len(body)) + body
-
-
 def _robot_with(tmp_path: Path, change) -> Path:
-    doc, rest = _glb_json(ROBOT.read_bytes())
+    doc, rest = read_glb(ROBOT.read_bytes())
     change(doc)
     path = tmp_path / "robot.glb"
-    path.write_bytes(_glb(doc, rest))
+    path.write_bytes(write_glb(doc, rest))
     return path
 
 

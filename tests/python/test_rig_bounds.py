@@ -5,15 +5,14 @@ before the work it bounds."""
 from __future__ import annotations
 
 import io
-import json
 import os
-import struct
 import threading
 import warnings
 from pathlib import Path
 
 import httpx
 import pytest
+from support.glb import write_glb
 from support.servers import serve_in_process
 
 import sketchpose as sp
@@ -46,10 +45,7 @@ def bvh(chain: int, siblings: int = 0, name: str = "j", frames: int = 1) -> str:
 def glb(nodes: list[dict], joints: list[int]) -> bytes:
     doc = {"asset": {"version": "2.0"}, "nodes": nodes, "skins": [{"joints": joints}], "scene": 0}
     doc["scenes"] = [{"nodes": [0]}]
-    data = json.dumps(doc).encode()
-    data += b" " * (-len(data) % 4)
-    chunk = struct.pack("<II", len(data), 0x4E4F534A) + data
-    return struct.pack("<III", 0x46546C67, 2, 12 + len(chunk)) + chunk
+    return write_glb(doc)
 
 
 def glb_chain(count: int, loose: int = 0, name: str = "j") -> bytes:

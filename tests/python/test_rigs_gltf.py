@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import struct
 from pathlib import Path
 
@@ -12,6 +11,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
+from support.glb import read_glb, write_glb
 
 import sketchpose as sp
 from sketchpose.rigs import RigError
@@ -110,18 +110,6 @@ def test_capsule_glb_reads_back_as_the_same_pose(source: str, tmp_path: Path) ->
     assert gltf.skins[0].joints == list(range(len(actor)))
 
 
-def _glb_json(data: bytes) -> tuple[dict, bytes]:
-    length = struct.unpack_from("<I", data, 12)[0]
-    return json.loads(data[20 : 20 + length]), data[20 + length :]
-
-
-def _glb(doc: dict, rest: bytes) -> bytes:
-    text = json.dumps(doc).encode()
-    text += b" " * (-len(text) % 4)
-    body = struct.pack("<I4s", len(text), b"JSON") + text + rest
-    return struct.pack("<4sII", b"glTF", 2, 12 + len(body)) + body
-
-
 @pytest.mark.parametrize(
     ("change", "words"),
     [
@@ -133,21 +121,21 @@ def _glb(doc: dict, rest: bytes) -> bytes:
     ],
 )
 def test_bad_glbs_are_refused_with_the_feature_named(change, words: str, tmp_path: Path) -> None:
-    doc, rest = _glb_json(ROBOT.read_bytes())
+    doc, rest = read_glb(ROBOT.read_bytes())
     change(doc)
     path = tmp_path / "bad.glb"
-    path.write_bytes(_glb(doc, rest))
+    path.write_bytes(write_glb(doc, rest))
     with pytest.raises(RigError, match=words):
         sp.Actor.load(path)
 
 
 def test_cycles_are_refused(tmp_path: Path) -> None:
-    doc, rest = _glb_json(ROBOT.read_bytes())
+    doc, rest = read_glb(ROBOT.read_bytes())
     assert doc["nodes"][1]["children"] == [2]  # RobotArmature holds the root bone
     doc["nodes"][0]["children"].remove(1)
     doc["nodes"][2]["children"].append(1)  # and now the root bone holds RobotArmature
     path = tmp_path / "cycle.glb"
-    path.write_bytes(_glb(doc, rest))
+    path.write_bytes(write_glb(doc, rest))
     with pytest.raises(RigError, match="the node graph has a cycle"):
         sp.Actor.load(path)
 

@@ -7,7 +7,6 @@ from __future__ import annotations
 import base64
 import json
 import os
-import struct
 import subprocess
 import sys
 import warnings
@@ -16,6 +15,7 @@ from typing import Any
 
 import pygltflib
 import pytest
+from support.glb import read_glb, write_glb
 
 import sketchpose as sp
 from sketchpose.server import create_app
@@ -55,17 +55,12 @@ def secret(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def _robot_glb(buffer_uri: str | None = None, image_uri: str | None = None) -> bytes:
     """The robot GLB, its BIN chunk kept, with ``buffers[0].uri`` / an image's uri set.
     Built by editing the JSON chunk: pygltflib's ``save_to_bytes`` would follow the uri."""
-    data = ROBOT.read_bytes()
-    length = struct.unpack_from("<I", data, 12)[0]
-    doc = json.loads(data[20 : 20 + length])
+    doc, rest = read_glb(ROBOT.read_bytes())
     if buffer_uri is not None:
         doc["buffers"][0]["uri"] = buffer_uri
     if image_uri is not None:
         doc["images"] = [{"uri": image_uri}]
-    text = json.dumps(doc).encode()
-    text += b" " * (-len(text) % 4)
-    body = struct.pack("<I4s", len(text), b"JSON") + text + data[20 + length :]
-    return struct.pack("<4sII", b"glTF", 2, 12 + len(body)) + body
+    return write_glb(doc, rest)
 
 
 def _robot_gltf(folder: Path, uri: str) -> Path:

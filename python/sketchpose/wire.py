@@ -15,6 +15,7 @@ names and rewritten where a generator would read them badly:
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 from pydantic import BaseModel
@@ -39,26 +40,17 @@ def side_defs(model: type[BaseModel], mode: str) -> dict[str, Any]:
     return defs
 
 
-def rename_refs(node: Any, names: dict[str, str]) -> Any:
+def map_refs(node: Any, ref_to: Callable[[str], str]) -> Any:
+    """``node`` with each reference to a model ``"#/$defs/<name>"`` replaced by
+    ``ref_to(name)``."""
     if isinstance(node, dict):
-        out = {k: rename_refs(v, names) for k, v in node.items()}
-        ref = out.get("$ref", "")
-        if ref.startswith(_REF) and ref[len(_REF) :] in names:
-            out["$ref"] = _REF + names[ref[len(_REF) :]]
+        out = {k: map_refs(v, ref_to) for k, v in node.items()}
+        ref = out.get("$ref")
+        if isinstance(ref, str) and ref.startswith(_REF):
+            out["$ref"] = ref_to(ref[len(_REF) :])
         return out
     if isinstance(node, list):
-        return [rename_refs(v, names) for v in node]
-    return node
-
-
-def rename_prefix(node: Any, ref: str) -> Any:
-    if isinstance(node, dict):
-        out = {k: rename_prefix(v, ref) for k, v in node.items()}
-        if isinstance(out.get("$ref"), str) and out["$ref"].startswith(_REF):
-            out["$ref"] = ref + out["$ref"][len(_REF) :]
-        return out
-    if isinstance(node, list):
-        return [rename_prefix(v, ref) for v in node]
+        return [map_refs(v, ref_to) for v in node]
     return node
 
 
@@ -97,11 +89,11 @@ def wire_schema(ref: str = _REF) -> dict[str, Any]:
     defs: dict[str, Any] = {}
     for side, prefix in sides:
         names = {n: prefix + n for n in clash}
-        for name, schema in rename_refs(side, names).items():
+        for name, schema in map_refs(side, lambda n, names=names: _REF + names.get(n, n)).items():
             defs[names.get(name, name)] = schema
     models = {name: {"title": name, **rewrite(schema)} for name, schema in sorted(defs.items())}
     if ref != _REF:
-        models = rename_prefix(models, ref)
+        models = map_refs(models, lambda n: ref + n)
     return {
         "$schema": "https://json-schema.org/draft/2020-12/schema",
         "title": "Wire",

@@ -88,11 +88,16 @@ def _check_tree(path: Path, count: int, parent_of: dict[int, int]) -> None:
         raise RigError(f"{path}: the node graph has a cycle through node {k}")
 
 
-def _load(path: Path) -> pygltflib.GLTF2:
+def _load(path: Path, data: bytes) -> pygltflib.GLTF2:
+    """pygltflib's ``GLTF2.load`` of ``path``, from the bytes ``read_rig_file`` already
+    read and bounded (its own ``load`` would open the file a second time, unchecked)."""
     try:
         with warnings.catch_warnings():  # its notes on odd chunks would break the one-line error
             warnings.simplefilter("ignore")
-            gltf = pygltflib.GLTF2().load(str(path))
+            if path.suffix.lower() in (".glb", ".bin"):
+                gltf = pygltflib.GLTF2.load_from_bytes(data)
+            else:
+                gltf = pygltflib.GLTF2.gltf_from_json(data.decode("utf-8"))
     except OSError as e:
         raise RigError(f"{path}: cannot read: {e.strerror or e}") from None
     except Exception as e:  # pygltflib raises whatever its parser meets (json, struct, dataclass errors)
@@ -101,14 +106,14 @@ def _load(path: Path) -> pygltflib.GLTF2:
         ) from None
     if gltf is None:
         raise RigError(f"{path}: not a valid glTF file")
+    gltf._path, gltf._name = path.parent, path.name  # as GLTF2.load sets them
     return gltf
 
 
-def _check_bounds(path: Path) -> None:
-    """Refuses a file beyond the bounds in :mod:`.rig` (size, nodes, joints) before
+def _check_bounds(path: Path, data: bytes) -> None:
+    """Refuses a file's ``data`` beyond the bounds in :mod:`.rig` (nodes, joints) before
     pygltflib parses it, which costs about a millisecond per node. A file whose JSON
     cannot be read is left to pygltflib's own error."""
-    data = read_rig_file(path)
     if data[:4] == b"glTF":  # GLB: a 12-byte header, then the JSON chunk's length, type and bytes
         (length,) = struct.unpack_from("<I", data, 12) if len(data) >= 20 else (0,)
         data = data[20 : 20 + length]
@@ -141,8 +146,9 @@ def _check_joint(path: Path, j: int, name: str | None, depth: int) -> None:
 def read_gltf_rig(path: str | os.PathLike[str], skin: int = 0) -> Rig:
     """The rig of a ``.glb`` or ``.gltf`` file's skin."""
     p = Path(path)
-    _check_bounds(p)
-    gltf = _load(p)
+    data = read_rig_file(p)  # regular, within MAX_RIG_FILE_BYTES
+    _check_bounds(p, data)
+    gltf = _load(p, data)
     nodes = gltf.nodes or []
     if not gltf.skins:
         raise RigError(f"{p}: unsupported feature: the file has no skin (no skeleton to pose)")

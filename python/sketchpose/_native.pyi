@@ -10,6 +10,7 @@ import numpy.typing as npt
 from typing_extensions import NotRequired
 
 __all__ = [
+    "PRIOR_J_PER_NAT",
     "Skeleton",
     "__version__",
     "forward_kinematics",
@@ -22,12 +23,16 @@ __all__ = [
 ]
 
 __version__: str
+PRIOR_J_PER_NAT: float
+"""What one nat of a limb's surprise under the learned pose prior costs, joules."""
 
 @final
 class Skeleton:
     """A validated joint hierarchy (parents first) with segments and limits."""
 
-    def __new__(cls, joints: Sequence[Mapping[str, Any]]) -> Skeleton: ...
+    def __new__(
+        cls, joints: Sequence[Mapping[str, Any]], priors: Sequence[Mapping[str, Any]] = ...
+    ) -> Skeleton: ...
     def __len__(self) -> int: ...
     @property
     def names(self) -> list[str]: ...
@@ -82,6 +87,7 @@ class _Plausibility(TypedDict):
     balance_j: float
     intersection_j: float
     comfort_j: float
+    prior_j: float
 
 class _BodySolution(TypedDict):
     limbs: list[int]
@@ -161,8 +167,8 @@ def plausibility(
     root_rotation: _FloatArray,
     root_translation: _FloatArray,
     targets: Sequence[int],
-) -> tuple[float, float, float]:
-    """``(balance_j, intersection_j, comfort_j)`` of ``local_rotations`` whose limbs (those
+) -> tuple[float, float, float, float]:
+    """``(balance_j, intersection_j, comfort_j, prior_j)`` of ``local_rotations`` whose limbs (those
     of the joints ``targets``) were posed from ``start_rotations``, as ``solve`` scores its
     solutions; both poses placed by ``root_rotation`` and ``root_translation``."""
 

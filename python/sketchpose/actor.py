@@ -11,7 +11,8 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _native
-from .actors.default import DEFAULT_MASS_KG, DEFAULT_STATURE_M, default_joints
+from .actors.default import DEFAULT_MASS_KG, DEFAULT_ROLES, DEFAULT_STATURE_M, default_joints
+from .actors.prior import limb_priors
 from .errors import InputError, InvalidSkeletonError, RigError, UnknownJointError, did_you_mean
 
 if TYPE_CHECKING:
@@ -29,11 +30,19 @@ class Actor:
     """
 
     def __init__(
-        self, joints: Sequence[Mapping[str, Any]], name: str = "custom", binding: RigBinding | None = None
+        self,
+        joints: Sequence[Mapping[str, Any]],
+        name: str = "custom",
+        binding: RigBinding | None = None,
+        roles: Mapping[str, str] | None = None,
     ) -> None:
         self.name = name
         self.joints: list[dict[str, Any]] = [dict(j) for j in joints]
-        self.skeleton = _native.Skeleton(self.joints)
+        # Joint name -> body role (``rigs.roles``): a rig's from its binding; with them the
+        # limbs get the learned pose prior.
+        self.roles: dict[str, str] = dict(roles if roles is not None else binding.roles if binding else {})
+        names = [j["name"] for j in self.joints]
+        self.skeleton = _native.Skeleton(self.joints, limb_priors(names, self.roles))
         self.names: list[str] = self.skeleton.names
         self.parents: list[int | None] = self.skeleton.parents
         self._index = {n: i for i, n in enumerate(self.names)}
@@ -43,7 +52,7 @@ class Actor:
     @classmethod
     def default(cls, stature_m: float = DEFAULT_STATURE_M, mass_kg: float = DEFAULT_MASS_KG) -> Actor:
         """The anthropometric humanoid (``sketchpose/actors/default_actor.json`` names its sources)."""
-        return cls(default_joints(stature_m, mass_kg), name="default")
+        return cls(default_joints(stature_m, mass_kg), name="default", roles=DEFAULT_ROLES)
 
     @classmethod
     def load(
@@ -135,7 +144,7 @@ class Actor:
             p = self.parents[i]
             if p is not None and children[p] == 1:
                 joints[p]["com_local"] = [factor * v for v in self.joints[p]["com_local"]]
-        return Actor(joints, name=self.name, binding=self.binding)
+        return Actor(joints, name=self.name, binding=self.binding, roles=self.roles)
 
     def chain(self, effector: str) -> list[str]:
         """The joints whose rotations pose ``effector``, root first."""

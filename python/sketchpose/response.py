@@ -218,8 +218,9 @@ class JointPose(BaseModel):
 class Plausibility(BaseModel):
     """Why a full-body pose ranks where it does (``docs/algorithms.md``, "Plausibility"),
     joules: the centre of mass outside the feet's support (``balance_j``), segments
-    overlapping (``intersection_j``) and joints away from their neutral (``comfort_j``),
-    each in the units of work; ``score_j`` is their sum with ``work_j``, the key that
+    overlapping (``intersection_j``), joints away from their neutral (``comfort_j``) and
+    limbs held as people seldom hold them (``prior_j``, the learned pose prior; 0 for an
+    actor without one), each in the units of work; ``score_j`` is their sum with ``work_j``, the key that
     ranks the solutions when the request ranks by plausibility."""
 
     model_config = _CONFIG
@@ -227,6 +228,7 @@ class Plausibility(BaseModel):
     balance_j: _NonNegative
     intersection_j: _NonNegative
     comfort_j: _NonNegative
+    prior_j: _NonNegative = 0.0
     score_j: _NonNegative
 
 
@@ -263,7 +265,7 @@ class PoseResponse(BaseModel):
     def _consistent(self) -> PoseResponse:
         for i, s in enumerate(self.solutions):
             p = s.plausibility
-            total = s.work_j + p.balance_j + p.intersection_j + p.comfort_j
+            total = s.work_j + p.balance_j + p.intersection_j + p.comfort_j + p.prior_j
             if abs(p.score_j - total) > 1e-9 * max(1.0, abs(total)):
                 raise ValueError(f"solutions[{i}].plausibility.score_j must be work_j plus its terms")
         if self.rank_by == "plausibility":

@@ -92,6 +92,7 @@ class Plausibility:
     balance_j: float
     intersection_j: float
     comfort_j: float
+    prior_j: float
     score_j: float
 
 
@@ -200,6 +201,7 @@ def _solution_json(s: Solution) -> dict[str, Any]:
         "balance_j": p.balance_j,
         "intersection_j": p.intersection_j,
         "comfort_j": p.comfort_j,
+        "prior_j": p.prior_j,
         "score_j": p.score_j,
     }
     return {**_scores_json(s), "plausibility": terms, "limbs": s.limbs, "joints": joints}
@@ -266,8 +268,8 @@ def _scores(k: int, s: Mapping[str, Any]) -> tuple[Any, ...]:
 
 def _plausibility(s: Mapping[str, Any]) -> Plausibility:
     p = s["plausibility"]
-    b, i, c = p["balance_j"], p["intersection_j"], p["comfort_j"]
-    return Plausibility(b, i, c, s["work_j"] + b + i + c)
+    b, i, c, r = p["balance_j"], p["intersection_j"], p["comfort_j"], p["prior_j"]
+    return Plausibility(b, i, c, r, s["work_j"] + b + i + c + r)
 
 
 def from_native(names: Sequence[str], raw: Mapping[str, Any], proportions: str, rank_by: str) -> PoseResult:

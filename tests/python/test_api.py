@@ -80,8 +80,8 @@ def test_each_ranking_follows_the_contract_and_orders_by_its_own_key(actor, rank
     check_response(result.to_json(), req)
     for s in result.solutions:
         p = s.plausibility
-        assert min(p.balance_j, p.intersection_j, p.comfort_j) >= 0.0
-        assert p.score_j == pytest.approx(s.work_j + p.balance_j + p.intersection_j + p.comfort_j)
+        assert min(p.balance_j, p.intersection_j, p.comfort_j, p.prior_j) >= 0.0
+        assert p.score_j == pytest.approx(s.work_j + p.balance_j + p.intersection_j + p.comfort_j + p.prior_j)
     cost = [s.plausibility.score_j if rank_by == "plausibility" else s.work_j for s in result.solutions]
     best = min(s.error_px for s in result.solutions)
     fits = [s.error_px <= best + max(1.0, 0.1 * best) for s in result.solutions]

@@ -223,14 +223,16 @@ export interface Solution {
 /**
  * Why a full-body pose ranks where it does (``docs/algorithms.md``, "Plausibility"),
  * joules: the centre of mass outside the feet's support (``balance_j``), segments
- * overlapping (``intersection_j``) and joints away from their neutral (``comfort_j``),
- * each in the units of work; ``score_j`` is their sum with ``work_j``, the key that
+ * overlapping (``intersection_j``), joints away from their neutral (``comfort_j``) and
+ * limbs held as people seldom hold them (``prior_j``, the learned pose prior; 0 for an
+ * actor without one), each in the units of work; ``score_j`` is their sum with ``work_j``, the key that
  * ranks the solutions when the request ranks by plausibility.
  */
 export interface Plausibility {
   balance_j: number;
   intersection_j: number;
   comfort_j: number;
+  prior_j?: number;
   score_j: number;
 }
 /**

@@ -27,6 +27,7 @@ mod metrics;
 mod orient;
 mod plausibility;
 mod poly;
+mod prior;
 mod proportions;
 mod rank_by;
 mod skeleton;
@@ -50,7 +51,8 @@ pub use crate::metrics::{physical_work, Work, GRAVITY};
 pub use crate::orient::{
     orient, CameraModel, OrientOptions, Orientation, MIN_ORIENT_MARKS, UPRIGHT_PRIOR,
 };
-pub use crate::plausibility::{plausibility, segment_capsule, Plausibility};
+pub use crate::plausibility::{plausibility, segment_capsule, Plausibility, PRIOR_J_PER_NAT};
+pub use crate::prior::{LimbPrior, PriorComponent, LIMB_FEATURES};
 pub use crate::proportions::{Proportions, DRAWN_UPRIGHT_FACTOR, MAX_BONE_SCALE, MIN_BONE_SCALE};
 pub use crate::rank_by::RankBy;
 pub use crate::skeleton::{forward_tree, Joint, Pose, Segment, Skeleton};

@@ -16,7 +16,10 @@
 //!   half a foot around the feet, widened by how far a camera tilted by up to 15° could
 //!   move the centre of mass across the picture's up ([`GRAVITY_TILT_RAD`]).
 //!
-//! Comfort and the intersections of a limb with itself and with the unposed body are
+//! - **Prior**: the limbs' surprise under the pose prior learned from motion capture
+//!   ([`LimbPrior`], when the skeleton has one), times [`PRIOR_J_PER_NAT`].
+//!
+//! Comfort, the prior and the intersections of a limb with itself and with the unposed body are
 //! separable per limb; the intersections between limbs and the balance depend on the
 //! combination, and are added for the best combinations by the separable cost only
 //! ([`crate::solve`]).
@@ -26,6 +29,7 @@ use crate::capsule::Capsule;
 use crate::comfort::strain;
 use crate::ik::Chain;
 use crate::metrics::GRAVITY;
+use crate::prior::LimbPrior;
 use crate::skeleton::{Pose, Skeleton};
 use crate::solutions::LimbSolution;
 use nalgebra::{Isometry3, Point3, Vector3};
@@ -39,6 +43,8 @@ pub struct Plausibility {
     pub intersection_j: f64,
     /// The posed joints' strains, each times the weight it carries and its lever arm.
     pub comfort_j: f64,
+    /// The limbs' surprise under the learned pose prior, times [`PRIOR_J_PER_NAT`].
+    pub prior_j: f64,
 }
 
 impl Plausibility {
@@ -46,11 +52,11 @@ impl Plausibility {
     ///
     /// ```
     /// use sketchpose_core::Plausibility;
-    /// let p = Plausibility { balance_j: 1.0, intersection_j: 2.0, comfort_j: 0.5 };
-    /// assert_eq!(p.total_j(), 3.5);
+    /// let p = Plausibility { balance_j: 1.0, intersection_j: 2.0, comfort_j: 0.5, prior_j: 0.25 };
+    /// assert_eq!(p.total_j(), 3.75);
     /// ```
     pub fn total_j(&self) -> f64 {
-        self.balance_j + self.intersection_j + self.comfort_j
+        self.balance_j + self.intersection_j + self.comfort_j + self.prior_j
     }
 }
 
@@ -61,6 +67,7 @@ impl std::ops::Add for Plausibility {
             balance_j: self.balance_j + o.balance_j,
             intersection_j: self.intersection_j + o.intersection_j,
             comfort_j: self.comfort_j + o.comfort_j,
+            prior_j: self.prior_j + o.prior_j,
         }
     }
 }
@@ -136,6 +143,12 @@ pub fn plausibility(
     let start_frames = skeleton.forward(start);
     Ok(Scorer::new(skeleton, start, &start_frames, &views).score(&vec![0; targets.len()]))
 }
+
+/// What one nat of a limb's surprise under the learned pose prior costs, joules: about
+/// what raising a forearm by 5 cm does, so that among alternatives that fit alike and
+/// differ little in work and comfort, the one people hold more often ranks first.
+/// Chosen on the prior's training clips only (`docs/algorithms.md`, "Pose prior").
+pub const PRIOR_J_PER_NAT: f64 = 10.0;
 
 /// Body density, kg/m^3 (whole-body density is about 1.0 to 1.1 g/cm^3; Dempster 1955).
 const DENSITY_KG_M3: f64 = 1000.0;
@@ -367,6 +380,12 @@ impl Scorer {
                 let weights: Vec<f64> =
                     limb.chain.joints.iter().map(|&j| lever_weight(j)).collect();
                 let own = &of_limb[l];
+                // The priors of the limbs this one moves: their middle and end joints.
+                let limb_priors: Vec<&LimbPrior> = skeleton
+                    .priors()
+                    .iter()
+                    .filter(|p| p.joints[1..].iter().all(|j| carried.contains(j)))
+                    .collect();
                 let self_pairs: Vec<(usize, usize, f64)> = own
                     .iter()
                     .enumerate()
@@ -421,6 +440,14 @@ impl Scorer {
                                 balance_j: 0.0,
                                 intersection_j: weight_n * intersection,
                                 comfort_j: comfort,
+                                prior_j: PRIOR_J_PER_NAT
+                                    * limb_priors
+                                        .iter()
+                                        .filter_map(|p| {
+                                            let at = |j: usize| frames[j].translation.vector.into();
+                                            p.features(at).map(|f| p.surprise(&f))
+                                        })
+                                        .sum::<f64>(),
                             },
                         }
                     })

@@ -7,6 +7,7 @@
 
 use crate::error::Error;
 use crate::limits::{Bounds, JointLimit};
+use crate::prior::LimbPrior;
 use nalgebra::{Isometry3, Point3, Translation3, Unit, UnitQuaternion, Vector3};
 
 /// A body segment carried by a joint: its mass and centre of mass in the joint's frame.
@@ -40,6 +41,8 @@ pub struct Skeleton {
     bones: Vec<Unit<Vector3<f64>>>,
     /// Each joint's limit bounds, as the admission test compares them.
     bounds: Vec<Bounds>,
+    /// The limbs' learned priors (none unless given, [`Skeleton::with_priors`]).
+    priors: Vec<LimbPrior>,
 }
 
 /// A configuration of the actor: where the model sits in the world and every joint's
@@ -125,7 +128,32 @@ impl Skeleton {
             children,
             bones,
             bounds,
+            priors: Vec::new(),
         })
+    }
+
+    /// The same actor with the limbs' learned priors (the plausibility's `prior_j`), each
+    /// checked to name joints of this skeleton; a bone-scaled copy keeps them.
+    pub fn with_priors(mut self, priors: Vec<LimbPrior>) -> Result<Self, Error> {
+        let n = self.joints.len();
+        if let Some(p) = priors
+            .iter()
+            .find(|p| p.joints.iter().chain(&p.frame).any(|&j| j >= n))
+        {
+            return Err(Error::InvalidSkeleton {
+                reason: format!(
+                    "a pose prior names joint {}, beyond its {n} joints",
+                    p.joints.iter().chain(&p.frame).max().copied().unwrap_or(0)
+                ),
+            });
+        }
+        self.priors = priors;
+        Ok(self)
+    }
+
+    /// The limbs' learned priors.
+    pub fn priors(&self) -> &[LimbPrior] {
+        &self.priors
     }
 
     /// The same actor with each joint's offset (the bone from its parent) multiplied by

@@ -15,6 +15,7 @@ use pyo3::prelude::*;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     panics::install_hook();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("PRIOR_J_PER_NAT", sketchpose_core::PRIOR_J_PER_NAT)?;
     m.add_class::<skeleton::PySkeleton>()?;
     m.add_function(wrap_pyfunction!(solve::solve, m)?)?;
     m.add_function(wrap_pyfunction!(bench::solve_chain, m)?)?;

@@ -9,7 +9,7 @@ use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use sketchpose_core as core;
 
-/// `(balance_j, intersection_j, comfort_j)` of `local_rotations` `(n, 4)` whose limbs, those
+/// `(balance_j, intersection_j, comfort_j, prior_j)` of `local_rotations` `(n, 4)` whose limbs, those
 /// of the joints `targets`, were posed from `start_rotations` `(n, 4)`; both placed by
 /// `root_rotation` `[x, y, z, w]` and `root_translation` (metres).
 #[pyfunction]
@@ -20,7 +20,7 @@ pub(crate) fn plausibility(
     root_rotation: PyReadonlyArray1<'_, f64>,
     root_translation: PyReadonlyArray1<'_, f64>,
     targets: Vec<usize>,
-) -> PyResult<(f64, f64, f64)> {
+) -> PyResult<(f64, f64, f64, f64)> {
     guard("plausibility", || {
         let s = &skeleton.inner;
         let rows =
@@ -54,6 +54,11 @@ pub(crate) fn plausibility(
         let start = pose(rows(&start_rotations, "start_rotations")?);
         let posed = pose(rows(&local_rotations, "local_rotations")?);
         let terms = core::plausibility(s, &start, &posed, &targets).map_err(PyCoreError)?;
-        Ok((terms.balance_j, terms.intersection_j, terms.comfort_j))
+        Ok((
+            terms.balance_j,
+            terms.intersection_j,
+            terms.comfort_j,
+            terms.prior_j,
+        ))
     })
 }

@@ -91,6 +91,45 @@ pub(crate) fn limit(d: &Bound<'_, PyDict>, name: &str) -> PyResult<core::JointLi
     })
 }
 
+fn limb_prior(d: &Bound<'_, PyDict>) -> PyResult<core::LimbPrior> {
+    let get = |key: &str| -> PyResult<Bound<'_, PyAny>> {
+        d.get_item(key)?
+            .ok_or_else(|| invalid_skeleton(format!("a pose prior needs '{key}'")))
+    };
+    let components = get("components")?
+        .extract::<Vec<Bound<'_, PyDict>>>()?
+        .iter()
+        .map(|c| -> PyResult<core::PriorComponent> {
+            let item = |key: &str| {
+                c.get_item(key)?.ok_or_else(|| {
+                    invalid_skeleton(format!("a pose prior's component needs '{key}'"))
+                })
+            };
+            let shape = || invalid_skeleton("a pose prior's component has the wrong shape".into());
+            let rows: Vec<Vec<f64>> = item("precision_factor")?.extract()?;
+            let rows: Vec<[f64; core::LIMB_FEATURES]> = rows
+                .into_iter()
+                .map(|r| r.try_into().map_err(|_| shape()))
+                .collect::<PyResult<_>>()?;
+            Ok(core::PriorComponent {
+                log_peak: item("log_peak")?.extract()?,
+                mean: item("mean")?
+                    .extract::<Vec<f64>>()?
+                    .try_into()
+                    .map_err(|_| shape())?,
+                precision_factor: rows.try_into().map_err(|_| shape())?,
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    core::LimbPrior::new(
+        get("joints")?.extract()?,
+        get("frame")?.extract()?,
+        get("mirrored")?.extract()?,
+        components,
+    )
+    .map_err(|e| PyCoreError(e).into())
+}
+
 fn joint(d: &Bound<'_, PyDict>) -> PyResult<core::Joint> {
     let get = |key: &str| -> PyResult<Bound<'_, PyAny>> {
         d.get_item(key)?
@@ -150,13 +189,21 @@ type Array<'py> = Bound<'py, PyArray2<f64>>;
 #[pymethods]
 impl PySkeleton {
     /// Builds a skeleton from joint dicts (`name`, `parent`, `offset`, `rest_rotation`,
-    /// `mass_kg`, `com_local`, `limit`, `torso`), parents first.
+    /// `mass_kg`, `com_local`, `limit`, `torso`), parents first, and the limbs' learned
+    /// priors (`joints`, `frame`, `mirrored`, `components`: see `sketchpose.prior`).
     #[new]
-    fn new(joints: Vec<Bound<'_, PyDict>>) -> PyResult<Self> {
+    #[pyo3(signature = (joints, priors = Vec::new()))]
+    fn new(joints: Vec<Bound<'_, PyDict>>, priors: Vec<Bound<'_, PyDict>>) -> PyResult<Self> {
         guard("Skeleton.new", || {
             let joints = joints.iter().map(joint).collect::<PyResult<Vec<_>>>()?;
+            let priors = priors
+                .iter()
+                .map(limb_prior)
+                .collect::<PyResult<Vec<_>>>()?;
             Ok(Self {
-                inner: core::Skeleton::new(joints).map_err(PyCoreError)?,
+                inner: core::Skeleton::new(joints)
+                    .and_then(|s| s.with_priors(priors))
+                    .map_err(PyCoreError)?,
             })
         })
     }

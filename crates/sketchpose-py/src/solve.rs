@@ -316,6 +316,7 @@ pub(crate) fn solve<'py>(
             terms.set_item(intern!(py, "balance_j"), b.plausibility.balance_j)?;
             terms.set_item(intern!(py, "intersection_j"), b.plausibility.intersection_j)?;
             terms.set_item(intern!(py, "comfort_j"), b.plausibility.comfort_j)?;
+            terms.set_item(intern!(py, "prior_j"), b.plausibility.prior_j)?;
             d.set_item(intern!(py, "plausibility"), terms)?;
             d.set_item(intern!(py, "error_px"), b.error_px)?;
             d.set_item(intern!(py, "converged"), b.converged)?;

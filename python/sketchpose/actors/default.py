@@ -22,10 +22,33 @@ import numpy as np
 
 from ..errors import InvalidNumberError
 
-__all__ = ["DATA_PATH", "DEFAULT_MASS_KG", "DEFAULT_STATURE_M", "default_joints"]
+__all__ = ["DATA_PATH", "DEFAULT_MASS_KG", "DEFAULT_ROLES", "DEFAULT_STATURE_M", "default_joints"]
 
 DATA_PATH = Path(__file__).with_name("default_actor.json")
 """The anthropometric table (fractions of stature, degrees, sources)."""
+
+DEFAULT_ROLES = {
+    "Hips": "pelvis",
+    "Spine": "spine",
+    "Spine1": "chest",
+    "Neck": "neck",
+    "Head": "head",
+    **{
+        f"{side}{joint}": f"{s}_{role}"
+        for side, s in (("Left", "l"), ("Right", "r"))
+        for joint, role in (
+            ("Shoulder", "clavicle"),
+            ("Arm", "shoulder"),
+            ("ForeArm", "elbow"),
+            ("Hand", "wrist"),
+            ("UpLeg", "hip"),
+            ("Leg", "knee"),
+            ("Foot", "ankle"),
+            ("ToeBase", "toe"),
+        )
+    },
+}
+"""The default actor's joints' body roles (``rigs.roles``), as its names give them."""
 
 DEFAULT_STATURE_M = 1.75
 DEFAULT_MASS_KG = 73.0

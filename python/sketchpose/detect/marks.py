@@ -309,4 +309,4 @@ def with_face_sites(actor: Actor) -> Actor:
                 "torso": False,
             }
         )
-    return Actor(joints, name=actor.name, binding=actor.binding)
+    return Actor(joints, name=actor.name, binding=actor.binding, roles=actor.roles)

@@ -14,11 +14,20 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from ..actors.prior import prior_clips
 from ..atomic import atomic_folder, atomic_path, write_atomic
 from .mocap import FLIP_MIN_DEG, VIA_MISS_PX, MocapRun, Sample
 from .taylor import SIGN_RULE
 
-__all__ = ["GOALS", "METHODS", "flips_table", "methods_table", "summary_table", "write_report"]
+__all__ = [
+    "GOALS",
+    "METHODS",
+    "flips_table",
+    "methods_table",
+    "prior_split_table",
+    "summary_table",
+    "write_report",
+]
 
 GOALS = (
     ("torso+ends+via", 2.0, "pa_mpjpe_best_mm", 25.0, "best of the top k", "own"),
@@ -303,6 +312,32 @@ def _plots(run: MocapRun, scratch: Path) -> None:
         fig.savefig(tmp, format="png")
 
 
+def prior_split_table(run: MocapRun) -> str:
+    """First and best of k on the clips the pose prior was fitted on, and on the others."""
+    fitted = prior_clips()
+    k = run.config.k
+    lines = [
+        f"| marks | noise (px) | actor | clips | frames | first (mm) | best of {k} (mm) |",
+        "|---|---:|---|---|---:|---:|---:|",
+    ]
+    for actor in run.config.actors:
+        for marks, noise in _conditions(run):
+            ok = _ok(s for s in _of(run, actor) if s.marks == marks and s.noise_px == noise)
+            for label, part in (
+                ("fitted on", [s for s in ok if s.clip in fitted]),
+                ("held out", [s for s in ok if s.clip not in fitted]),
+            ):
+                top1, best = (
+                    _stat([s.pa_mpjpe_top1_mm for s in part]),
+                    _stat([s.pa_mpjpe_best_mm for s in part]),
+                )
+                lines.append(
+                    f"| {marks} | {noise:g} | {_ACTOR_NAMES[actor]} | {label} | {len(part)} "
+                    f"| {top1[0]:.1f} | {best[0]:.1f} |"
+                )
+    return "\n".join(lines)
+
+
 _RIGID = ", the truth's torso held at rest (--rigid-torso)"
 
 
@@ -345,6 +380,13 @@ def _markdown(run: MocapRun, command: str) -> str:
         "between them where the rest pose has it.",
         "",
         methods_table(run),
+        "",
+        "## The pose prior's clips",
+        "",
+        'The pose prior (`docs/algorithms.md`, "Pose prior") was fitted on some of these clips '
+        "(`pose_prior.json` names them); the others are held out.",
+        "",
+        prior_split_table(run),
         "",
         "## Depth flips and via marks",
         "",

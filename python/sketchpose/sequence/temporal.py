@@ -358,7 +358,7 @@ def _scores(
         chain = limbs.chain(limb)
         start[chain] = [actor.joints[j]["rest_rotation"] for j in chain]
     targets = [actor.index(limb.target) for limb in result.limbs]
-    balance, intersection, comfort = _native.plausibility(
+    balance, intersection, comfort, prior = _native.plausibility(
         actor.skeleton, start, final, np.array([0.0, 0.0, 0.0, 1.0]), root, targets
     )
     work = float(sum(s.work_j for s in chosen))
@@ -369,7 +369,8 @@ def _scores(
             "balance_j": balance,
             "intersection_j": intersection,
             "comfort_j": comfort,
-            "score_j": work + balance + intersection + comfort,
+            "prior_j": prior,
+            "score_j": work + balance + intersection + comfort + prior,
         },
         "net_potential_j": float(sum(s.net_potential_j for s in chosen)),
         "error_px": float(max((s.error_px for s in chosen), default=0.0)),

@@ -360,6 +360,20 @@ def _cmd_eval_mocap(args: argparse.Namespace) -> None:
     print(f"wrote {', '.join(str(p) for p in written)}")
 
 
+def _cmd_eval_marks(args: argparse.Namespace) -> None:
+    from .evaluate.drawings import characters
+    from .evaluate.marks import evaluate_marks, write_marks_report
+
+    chars = characters(Path(args.dataset))
+    results = evaluate_marks(chars, args.kind, progress=lambda line: print(line, file=sys.stderr, flush=True))
+    command = "sketchpose eval marks " + " ".join(sys.argv[3:] if len(sys.argv) > 3 else [])
+    written = write_marks_report(chars, results, Path(args.output), command.strip())
+    for r in results:
+        line = r.error or f"PCK@0.1 {r.pck_10:.0%}, PCK@0.2 {r.pck_20:.0%}, swaps {r.swaps}/{r.pairs}"
+        print(f"{r.name}: {line}")
+    print(f"wrote {', '.join(str(p) for p in written)}")
+
+
 def _eval_sequence(args: argparse.Namespace, clips: list[Path]) -> None:
     from .atomic import atomic_folder
     from .evaluate.sequence import TUNING_CLIPS, overall, run_sequences, sequence_table
@@ -624,7 +638,7 @@ def _detected(args: argparse.Namespace, actor: Actor | None = None) -> Any:
     many people) go to stderr."""
     from .detect import detect
 
-    marks = detect(Path(args.image), person=args.person, actor=actor)
+    marks = detect(Path(args.image), kind=args.kind, person=args.person, actor=actor)
     for note in marks.notes:
         print(f"sketchpose: note: {note}", file=sys.stderr)
     return marks
@@ -644,6 +658,7 @@ def _cmd_detect(args: argparse.Namespace) -> None:
         "people": marks.people,
         "face_sites": marks.face_sites,
         "notes": list(marks.notes),
+        "mirrored": marks.mirrored().request(image_path=where.as_posix()),
     }
     if out is None:
         print(json.dumps(doc, indent=2))
@@ -696,7 +711,14 @@ def _add_detect(sub: Any) -> None:
         "'sketchpose[photo]'.",
     )
     for c in (d, p):
-        c.add_argument("image", help="the photo (PNG, JPEG, ...)")
+        c.add_argument("image", help="the photo or drawing (PNG, JPEG, ...)")
+        c.add_argument(
+            "--kind",
+            choices=("photo", "drawing", "auto"),
+            default="photo",
+            help="photo (MediaPipe, the 'photo' extra), drawing (a drawn figure or stick figure, from its "
+            "strokes' skeleton; no extra), or auto (for now: photo) (default: %(default)s)",
+        )
         c.add_argument(
             "--person",
             type=int,
@@ -910,6 +932,20 @@ def build_parser() -> argparse.ArgumentParser:
         "-o", "--output", required=True, help="output folder: report.md, results.csv, joints.csv, plots"
     )
     m.set_defaults(run=_cmd_eval_mocap)
+    k = esub.add_parser(
+        "marks",
+        help="detected marks against annotated drawings: PCK, error per joint, left/right swaps",
+        description="Detect the marks on each annotated character (the AnimatedDrawings layout: a folder "
+        "per character with char_cfg.yaml and texture.png) and report PCK@0.1 and PCK@0.2 of the torso "
+        "size, the mean pixel error per joint, left/right swaps, the times and the reprojection of the "
+        "default actor posed to the marks; writes report.md, results.json and overlays/.",
+    )
+    k.add_argument("dataset", help="a character's folder, or a folder of them")
+    k.add_argument(
+        "--kind", choices=("drawing", "photo"), default="drawing", help="detector (default: %(default)s)"
+    )
+    k.add_argument("-o", "--output", required=True, help="output folder: report.md, results.json, overlays/")
+    k.set_defaults(run=_cmd_eval_marks)
     _add_video(sub)
 
     s = sub.add_parser(

@@ -1,9 +1,10 @@
-"""Marks without clicking: a person's joints found in a photo.
+"""Marks without clicking: a person's joints found in a photo, or a drawn figure's.
 
 ``detect(image)`` runs MediaPipe's Pose Landmarker (the optional ``photo`` extra: ``pip
 install 'sketchpose[photo]'``) on the CPU, from a model on this machine (nothing is
 downloaded), and derives the actor's marks from its landmarks (``marks.py``; the offsets
-are in ``docs/conventions.md``).
+are in ``docs/conventions.md``). ``detect(image, kind="drawing")`` finds them on a drawing
+or a stick figure from its strokes' skeleton instead (``drawing/``, scikit-image).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy.typing as npt
 
 from ..errors import InputError
+from .drawing import NoFigureError
 from .image import MAX_PIXELS, read_rgb
 from .marks import CONFIDENCE_THRESHOLD, Mark, Marks, Target, marks_from_landmarks, with_face_sites
 from .model import INSTALL_HINT, MODEL_ENV, MissingExtraError
@@ -25,17 +27,25 @@ if TYPE_CHECKING:
 
 __all__ = [
     "CONFIDENCE_THRESHOLD",
+    "DETECT_KINDS",
     "INSTALL_HINT",
     "MAX_PIXELS",
     "MODEL_ENV",
     "Mark",
     "Marks",
     "MissingExtraError",
+    "NoFigureError",
     "NoPersonError",
     "Target",
     "detect",
     "with_face_sites",
 ]
+
+
+DETECT_KINDS = ("photo", "drawing", "auto")
+"""What ``detect`` is told the image is: a photo (MediaPipe), a drawing or stick figure
+(its strokes' skeleton), or ``auto`` (for now the photo detector: it has not been measured
+to tell the two apart)."""
 
 
 class NoPersonError(InputError):
@@ -45,12 +55,17 @@ class NoPersonError(InputError):
 def detect(
     image: str | os.PathLike[str] | npt.ArrayLike,
     *,
+    kind: str = "photo",
     person: int | None = None,
     actor: Actor | None = None,
     model: str | os.PathLike[str] | None = None,
     threshold: float = CONFIDENCE_THRESHOLD,
 ) -> Marks:
     """The marks of one person in ``image`` (a path, or an ``(h, w[, 3|4])`` array).
+
+    ``kind`` is ``"photo"``, ``"drawing"`` (no extra needed: ``drawing/``; raises
+    ``NoFigureError`` when no figure is found or it is too small) or ``"auto"``
+    (``DETECT_KINDS``).
 
     ``person`` picks one of several, 1 being the largest (the default); ``actor`` (the
     default actor unless given) supplies the proportions the marks are derived with;
@@ -60,11 +75,20 @@ def detect(
     missing.
     """
     from ..actor import Actor
-    from .landmarker import detect_people
 
+    if kind not in DETECT_KINDS:
+        raise InputError("kind", f"is one of {', '.join(DETECT_KINDS)}, got {kind!r}")
     if person is not None and person < 1:
         raise InputError("person", f"counts from 1 (the largest person), got {person}")
     rgb = read_rgb(image)
+    if kind == "drawing":
+        from .drawing import detect_drawing
+
+        if person not in (None, 1):
+            raise InputError("person", f"a drawing is read as one figure; got --person {person}")
+        return detect_drawing(rgb, actor)
+    from .landmarker import detect_people
+
     people = detect_people(rgb, model)
     h, w = rgb.shape[:2]
     if len(people) == 0:

@@ -115,6 +115,33 @@ class Marks:
         marks: list[Mark] = [*self.orient, *self.targets, *(v for t in self.targets for v in t.via)]
         return {m.joint: round(m.confidence, 4) for m in marks}
 
+    def mirrored(self, actor: Actor | None = None) -> Marks:
+        """The other labelling: every left mark named right and every right one left, as a
+        back view is seen (``actor``, the default actor unless given, names the joints)."""
+        from ..actor import Actor
+
+        names = joint_names(actor or Actor.default())
+        ours = {j: n for n, j in names.items()}
+
+        def other(joint: str) -> str:
+            n = ours.get(joint, "")
+            for a, b in (("Left", "Right"), ("Right", "Left")):
+                if n.startswith(a) and b + n[len(a) :] in names:
+                    return names[b + n[len(a) :]]
+            return joint
+
+        def swap(m: Mark) -> Mark:
+            return Mark(other(m.joint), m.xy, m.confidence)
+
+        orient = tuple(swap(m) for m in self.orient)
+        targets = tuple(
+            Target(other(t.joint), t.xy, t.confidence, tuple(swap(v) for v in t.via)) for t in self.targets
+        )
+        return Marks(
+            self.width, self.height, orient, targets, self.person, self.people, self.face_sites,
+            (*self.notes, "left and right swapped (the mirrored labelling)"),
+        )  # fmt: skip
+
     def request(
         self, actor: str = "default", image_path: str | None = None, proportions: str | None = "stretch"
     ) -> dict[str, Any]:

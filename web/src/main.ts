@@ -14,17 +14,23 @@ import { Page } from "./ui/page";
 import { listenPointer } from "./ui/pointer";
 import { exposeForTests } from "./ui/probe";
 import { View3D } from "./ui/view3d";
+import { BodyOnPicture } from "./ui/body/onpicture";
 
 function openView3D(): View3D | null {
   try {
-    return new View3D($("view3d"), pickJoint);
+    return new View3D($("view3d"), pickJoint, () => page.render());
   } catch (e) {
     $("view3d").textContent = `The 3D view needs WebGL: ${describe(e)}`;
     return null;
   }
 }
 
-const page = new Page(new Overlay($<HTMLCanvasElement>("overlay")), openView3D());
+const view3d = openView3D();
+const page: Page = new Page(
+  new Overlay($<HTMLCanvasElement>("overlay")),
+  view3d,
+  view3d && new BodyOnPicture($<HTMLCanvasElement>("body-overlay")),
+);
 attachView(page);
 listenPointer(page);
 listenControls();

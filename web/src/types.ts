@@ -24,6 +24,8 @@ export interface ActorJson {
   chains: Record<string, { chain: string[]; via: string[] }>;
   /** The actor's joint for each default-actor joint (the page's marks), by role. */
   marks_as: Record<string, string>;
+  /** An actor read from a glTF file: the file's node for each joint, and its axes and unit. */
+  gltf?: { nodes: number[]; model_from_file: Quaternion; unit_m: number };
 }
 
 export interface DemoJson {

@@ -96,7 +96,9 @@ def actor_json(actor: Actor) -> dict[str, Any]:
     """``Actor.to_json()`` plus ``chains``: for each joint that can be a target, the joints
     that pose it (root first) and the joints that may carry its via marks; and
     ``marks_as``: the actor's joint for each default-actor joint, by role, so that a page
-    marking the default actor's joints can pose any rig."""
+    marking the default actor's joints can pose any rig; and, for a glTF rig, ``gltf``: the
+    file's node for each actor joint, ``model_from_file`` and ``unit_m``, by which the page
+    poses the file's own mesh."""
     chains: dict[str, dict[str, list[str]]] = {}
     for name in actor.names:
         try:
@@ -104,7 +106,16 @@ def actor_json(actor: Actor) -> dict[str, Any]:
         except BadTargetError:  # the torso's joints: nothing above them moves them alone
             continue
         chains[name] = {"chain": chain, "via": chain[1:]}
-    return {**actor.to_json(), "chains": chains, "marks_as": _marks_as(actor)}
+    out = {**actor.to_json(), "chains": chains, "marks_as": _marks_as(actor)}
+    binding = actor.binding
+    if binding is not None and binding.rig.kind == "gltf":
+        nodes = binding.rig.extra["nodes"]
+        out["gltf"] = {
+            "nodes": [nodes[j] for j in binding.joints],
+            "model_from_file": [float(v) for v in binding.model_from_file],
+            "unit_m": binding.unit_m,
+        }
+    return out
 
 
 def _marks_as(actor: Actor) -> dict[str, str]:

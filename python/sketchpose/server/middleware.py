@@ -9,9 +9,11 @@ from .errors import ApiError, error_response
 
 __all__ = ["CONTENT_SECURITY_POLICY", "Guard"]
 
+# blob: for connect-src: the page reads an uploaded GLB's embedded textures through blob
+# URLs of its own making (three.js's loader fetches them).
 CONTENT_SECURITY_POLICY = (
     "default-src 'self'; script-src 'self'; style-src 'self'; img-src 'self' data: blob:; "
-    "connect-src 'self'; font-src 'self'; object-src 'none'; base-uri 'none'; "
+    "connect-src 'self' blob:; font-src 'self'; object-src 'none'; base-uri 'none'; "
     "form-action 'self'; frame-ancestors 'none'"
 )
 _SECURITY_HEADERS = [

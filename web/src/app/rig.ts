@@ -8,7 +8,7 @@ import { describe, showError } from "./errors";
 import { keepRig, keptRig } from "./rigfiles";
 import { api } from "./server";
 import { solve } from "./solve";
-import { state } from "./state";
+import { rigSource, state } from "./state";
 import { view } from "./view";
 
 export async function sha256Hex(bytes: ArrayBuffer): Promise<string> {
@@ -16,9 +16,11 @@ export async function sha256Hex(bytes: ArrayBuffer): Promise<string> {
   return Array.from(digest, (b) => b.toString(16).padStart(2, "0")).join("");
 }
 
-/** Poses `actor` from now on (`rig` null: the default actor), framed anew in the 3D view. */
-export async function useActor(actor: ActorJson, id: string, rig: RigRef | null): Promise<void> {
+/** Poses `actor` from now on (`rig` null: the default actor, `bytes` the rig file's), framed
+ * anew in the 3D view. */
+export async function useActor(actor: ActorJson, id: string, rig: RigRef | null, bytes: ArrayBuffer | null = null): Promise<void> {
   state.actor = actor;
+  rigSource.bytes = bytes;
   state.actorId = id;
   state.session.rig = rig;
   if (state.wantedRig && rig?.sha256 === state.wantedRig.sha256) {
@@ -34,9 +36,10 @@ export async function useActor(actor: ActorJson, id: string, rig: RigRef | null)
 /** Uploads a rig file and poses it; its file is kept in the browser for a later reload. */
 export async function openRig(file: File): Promise<void> {
   try {
-    const [{ id, actor }, sha256] = await Promise.all([api.uploadActor(file, file.name), file.arrayBuffer().then(sha256Hex)]);
+    const [{ id, actor }, bytes] = await Promise.all([api.uploadActor(file, file.name), file.arrayBuffer()]);
+    const sha256 = await sha256Hex(bytes);
     showError(null);
-    await useActor(actor, id, { name: file.name, sha256 });
+    await useActor(actor, id, { name: file.name, sha256 }, bytes);
     void keepRig(sha256, file.name, file);
   } catch (e) {
     showError(describe(e));

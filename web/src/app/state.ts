@@ -48,3 +48,6 @@ export const state: State = {
 
 /** The session's picture decoded for drawing (outside `state`, which stays plain data). */
 export const picture: { image: HTMLImageElement | null } = { image: null };
+
+/** The uploaded rig file's bytes while it is the actor posed (the 3D view shows its mesh). */
+export const rigSource: { bytes: ArrayBuffer | null } = { bytes: null };

@@ -9,6 +9,7 @@ import { history, redo, undo } from "../app/history";
 import { openAny, openPicture, openSession } from "../app/open";
 import { openRig, useDefaultActor } from "../app/rig";
 import { state } from "../app/state";
+import { display, toggleBodyOnPicture, toggleSkeleton } from "./display";
 import { $ } from "./dom";
 
 function onFile(input: HTMLInputElement, use: (f: File) => Promise<void>): void {
@@ -49,6 +50,8 @@ export function listenControls(): void {
   $("redo").onclick = redo;
   $("mirror").onclick = toggleMirror;
   $("proportions").onclick = toggleProportions;
+  $("body-on-picture").onclick = toggleBodyOnPicture;
+  $("skeleton").onclick = toggleSkeleton;
   $("error-close").onclick = () => showError(null);
   $("notice-undo").onclick = undo;
   $("notice-close").onclick = () => ($("notice").hidden = true);
@@ -74,6 +77,8 @@ export function renderControls(): void {
   mirror.disabled = !r || r.orientation.alternatives.length === 0;
   mirror.classList.toggle("on", state.session.choices.view === 1);
   $("proportions").classList.toggle("on", state.session.choices.proportions === "actor");
+  $("body-on-picture").classList.toggle("on", display.bodyOnPicture);
+  $("skeleton").classList.toggle("on", display.skeleton);
   $<HTMLButtonElement>("default-actor").disabled = state.actorId === "default";
   $<HTMLButtonElement>("undo").disabled = !history.canUndo;
   $<HTMLButtonElement>("redo").disabled = !history.canRedo;

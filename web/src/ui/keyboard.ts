@@ -7,6 +7,7 @@ import { edit, redo, undo } from "../app/history";
 import { select } from "../app/selection";
 import { state } from "../app/state";
 import { removeMark } from "../session";
+import { toggleBodyOnPicture, toggleSkeleton } from "./display";
 import { $ } from "./dom";
 
 const keyToBone = new Map<string, BoneName>(BONE_NAMES.map((n) => [BONES[n].key, n]));
@@ -32,6 +33,8 @@ export function listenKeyboard(): void {
           delete: removeSelected,
           backspace: removeSelected,
           m: toggleMirror,
+          b: toggleBodyOnPicture,
+          k: toggleSkeleton,
           ".": () => {
             const t = limbOf(state.selected) ?? state.response?.limbs[0]?.target;
             if (t) nextSolution(t);

@@ -1,12 +1,14 @@
 // The page's views, each drawn from the state: what the app redraws through (app/view.ts).
 import { marksAs, torsoJoints } from "../app/actor";
-import { picture, state } from "../app/state";
+import { picture, rigSource, state } from "../app/state";
 import { behindBody, facing } from "../depth";
 import type { View } from "../app/view";
 import { renderBodies } from "./bodies";
 import { renderControls } from "./controls";
 import { renderJoints } from "./joints";
 import { renderLimbs } from "./limbs";
+import type { BodyOnPicture } from "./body/onpicture";
+import { display } from "./display";
 import type { Overlay } from "./overlay";
 import { renderStatus, showErrorBanner, showNoticeBanner } from "./status";
 import type { Cue, View3D } from "./view3d";
@@ -35,6 +37,8 @@ export class Page implements View {
     readonly overlay: Overlay,
     /** null where the browser has no WebGL. */
     readonly view3d: View3D | null,
+    /** The body drawn over the picture; null without WebGL. */
+    readonly bodyOnPicture: BodyOnPicture | null,
   ) {}
 
   drawPicture(): void {
@@ -47,11 +51,23 @@ export class Page implements View {
       posed: state.posed,
       behind: behind(),
     });
+    const on = display.bodyOnPicture && this.view3d && this.bodyOnPicture && state.posed && state.response;
+    if (on) {
+      const body = this.view3d!.body;
+      this.bodyOnPicture!.draw(this.view3d!.sceneOfBody, body.revision, state.posed!, state.response!.orientation.camera.P, this.overlay.fit);
+    } else {
+      this.bodyOnPicture?.hide();
+    }
   }
 
   render(): void {
+    // The 3D view first: it poses the body that the picture's overlay draws too.
+    if (this.view3d) {
+      this.view3d.skeletonShown = display.skeleton;
+      const body = state.actor && { actor: state.actor, id: state.actorId, bytes: rigSource.bytes };
+      this.view3d.show(state.posed, state.selected, frontCues(), body, state.response?.proportions.bone_scales ?? {});
+    }
     this.drawPicture();
-    this.view3d?.show(state.posed, state.selected, frontCues());
     renderJoints();
     renderControls();
     renderStatus();

@@ -30,6 +30,13 @@ export function exposeForTests(page: Page): void {
     cameraPosition(): number[] | null {
       return page.view3d?.cameraPosition() ?? null;
     },
+    /** The body the 3D view shows ("mannequin", "gltf") and a joint's node in the world. */
+    bodyKind(): string | null {
+      return page.view3d?.body.kind ?? null;
+    },
+    bodyJoint(joint: string): number[] | null {
+      return page.view3d?.body.jointWorld(joint) ?? null;
+    },
     get idle(): boolean {
       return isIdle();
     },

@@ -2,13 +2,15 @@
 // side and from above, where depth shows at a glance. The default view looks along world -Z
 // like the picture's camera, so it starts as the picture shows the actor; the side view
 // looks along -X (the picture's camera on its left), the top view down -Y (the camera at its
-// bottom). Cones at the face and the toes show which way the figure faces. Clicking a joint
-// in the main view picks it.
+// bottom). The body (the rig's own mesh, or the mannequin) is drawn posed, and the skeleton
+// over it, through it, as a thin overlay that can be hidden; cones at the face and the toes
+// show which way the figure faces. Clicking a joint in the main view picks it.
 import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 import type { Posed } from "../compose";
 import { CONFIG } from "../config";
 import type { Vec3 } from "../types";
+import { Body, BODY_LAYER, type BodySource } from "./body/character";
 
 /** A front cue: a cone at `at`, pointing along `dir` (unit). */
 export interface Cue {
@@ -30,12 +32,16 @@ export class View3D {
   private readonly top = new THREE.OrthographicCamera(-1, 1, 1, -1, 0.01, 100);
   private readonly controls: OrbitControls;
   private readonly group = new THREE.Group();
+  /** The skeleton's joints, bones and front cues, drawn over the body. */
+  private readonly skeleton = new THREE.Group();
   private readonly joints: THREE.Mesh[] = [];
   private readonly cues: THREE.Mesh[] = [];
   private readonly bones = new THREE.LineSegments(
     new THREE.BufferGeometry(),
-    new THREE.LineBasicMaterial({ color: CONFIG.colors.skeleton }),
+    new THREE.LineBasicMaterial({ color: CONFIG.colors.skeleton, depthTest: false, transparent: true, opacity: 0.9 }),
   );
+  private readonly holder = new THREE.Group();
+  readonly body: Body;
   private readonly ray = new THREE.Raycaster();
   private framed = false;
   private selected: string | null = null;
@@ -43,7 +49,13 @@ export class View3D {
   constructor(
     private readonly host: HTMLElement,
     onPick: (joint: string) => void,
+    /** Called when the body shown changes by itself (a rig's mesh, once read). */
+    onBody: () => void,
   ) {
+    this.body = new Body(this.holder, () => {
+      this.render();
+      onBody();
+    });
     this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
     this.renderer.setPixelRatio(window.devicePixelRatio || 1);
     this.renderer.setScissorTest(true);
@@ -58,11 +70,18 @@ export class View3D {
       host.appendChild(label);
     }
     this.scene.background = new THREE.Color("#f4f4f1");
-    this.scene.add(new THREE.HemisphereLight("#ffffff", "#888888", 2.5));
+    // The lights shine on the body over the picture too (its own layer).
+    const sky = new THREE.HemisphereLight("#ffffff", "#888888", 2.2);
+    const sun = new THREE.DirectionalLight("#ffffff", 1.6);
+    sun.position.set(1, 2, 3);
+    for (const light of [sky, sun]) light.layers.enable(BODY_LAYER);
+    this.scene.add(sky, sun);
     const grid = new THREE.GridHelper(4, 16, "#c8c8c0", "#e0e0d8");
     grid.name = "floor";
     this.scene.add(grid, this.group);
-    this.group.add(this.bones);
+    this.skeleton.add(this.bones);
+    this.bones.renderOrder = 1;
+    this.group.add(this.holder, this.skeleton);
     this.camera.position.set(0, 0, 5);
     this.top.up.set(0, 0, -1);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
@@ -86,8 +105,19 @@ export class View3D {
     this.framed = false;
   }
 
-  show(posed: Posed | null, selected: string | null, cues: Cue[] = []): void {
+  /** The scene, whose body layer the picture's overlay draws. */
+  get sceneOfBody(): THREE.Scene {
+    return this.scene;
+  }
+
+  /** Shows or hides the skeleton over the body (from the next redraw). */
+  set skeletonShown(on: boolean) {
+    this.skeleton.visible = on;
+  }
+
+  show(posed: Posed | null, selected: string | null, cues: Cue[] = [], body: BodySource | null = null, scales: Record<string, number> = {}): void {
     this.selected = selected;
+    this.body.show(body, posed, scales);
     if (!posed) {
       this.group.visible = false;
       this.render();
@@ -95,12 +125,14 @@ export class View3D {
     }
     this.group.visible = true;
     while (this.joints.length < posed.names.length) {
+      // Drawn through the body (the skeleton is an overlay), and picked by the pointer.
       const mesh = new THREE.Mesh(
-        new THREE.SphereGeometry(0.025, 12, 8),
-        new THREE.MeshStandardMaterial({ color: CONFIG.colors.joint3d }),
+        new THREE.SphereGeometry(0.02, 12, 8),
+        new THREE.MeshBasicMaterial({ color: CONFIG.colors.joint3d, depthTest: false, transparent: true }),
       );
+      mesh.renderOrder = 2;
       this.joints.push(mesh);
-      this.group.add(mesh);
+      this.skeleton.add(mesh);
     }
     posed.positions.forEach((p, i) => {
       const mesh = this.joints[i];
@@ -108,7 +140,7 @@ export class View3D {
       mesh.name = posed.names[i];
       mesh.visible = true;
       const on = posed.names[i] === this.selected;
-      (mesh.material as THREE.MeshStandardMaterial).color.set(on ? CONFIG.colors.selected : CONFIG.colors.joint3d);
+      (mesh.material as THREE.MeshBasicMaterial).color.set(on ? CONFIG.colors.selected : CONFIG.colors.joint3d);
       mesh.scale.setScalar(on ? 1.6 : 1);
     });
     this.joints.slice(posed.names.length).forEach((m) => (m.visible = false));
@@ -128,7 +160,7 @@ export class View3D {
     while (this.cues.length < cues.length) {
       const cone = new THREE.Mesh(new THREE.ConeGeometry(0.03, 0.1, 12), new THREE.MeshStandardMaterial({ color: CONFIG.colors.front3d }));
       this.cues.push(cone);
-      this.group.add(cone);
+      this.skeleton.add(cone);
     }
     const up = new THREE.Vector3(0, 1, 0);
     cues.forEach((c, i) => {

@@ -60,6 +60,57 @@ def _bones_px(result: PoseResult, actor: Actor, rank: int = 0) -> list[tuple[lis
     return [(pixels[p].tolist(), pixels[i].tolist()) for i, p in enumerate(actor.parents) if p is not None]
 
 
+# The body's capsules: half-widths (metres, for the default actor's 1.75 m) of a torso bone,
+# of a bone from the torso into a limb (the hips, the clavicles), and a limb's as a share of
+# its length within bounds; the head continues the neck.
+_TORSO_R_M = 0.12
+_ROOT_R_M = 0.08
+_LIMB_R = (0.2, 0.035, 0.065)
+_HEAD_R_M, _HEAD_LENGTH_M = 0.095, 0.17
+_JOINT_SPAN_M = 1.554
+"""The default actor's rest height from its toes' joints to its head joint."""
+
+
+def _body_px(result: PoseResult, actor: Actor, rank: int = 0) -> list[tuple[list[float], list[float], float]]:
+    """The body's silhouette as capsules along the projected bones (image pixels), sized like
+    the web page's mannequin; a perspective camera's pixels per metre at each bone's depth."""
+    import numpy as np
+
+    o = result.orientation
+    positions = result.solutions[rank].positions
+    pixels = o.project(positions)
+    rest = actor.rest_positions()
+    k = float(np.ptp(rest[:, 1])) / _JOINT_SPAN_M
+    torso = [bool(j["torso"]) for j in actor.joints]
+    children = {p for p in actor.parents if p is not None}
+
+    def px_per_m(at: np.ndarray) -> float:
+        return (
+            o.scale_px_per_m if o.scale_px_per_m is not None else float(o.focal_px or 0) / max(-at[2], 1e-6)
+        )
+
+    out = []
+    for i, p in enumerate(actor.parents):
+        if p is None:
+            continue
+        length = float(np.linalg.norm(positions[i] - positions[p]))
+        share, least, most = _LIMB_R
+        r = (
+            _TORSO_R_M
+            if torso[p] and torso[i]
+            else _ROOT_R_M
+            if torso[p]
+            else min(max(share * length, least), most)
+        )
+        mid = (positions[i] + positions[p]) / 2
+        out.append((pixels[p].tolist(), pixels[i].tolist(), r * k * px_per_m(mid)))
+        if actor.names[i] == "Head" and i not in children and length > 0:
+            top = positions[i] + (positions[i] - positions[p]) / length * _HEAD_LENGTH_M * k
+            end = o.project(top[None])[0]
+            out.append((pixels[i].tolist(), end.tolist(), _HEAD_R_M * k * px_per_m(positions[i])))
+    return out
+
+
 def _marks(req: PoseRequest) -> list[dict[str, Any]]:
     marks = [{"joint": m.joint, "xy": tuple(m.xy), "kind": "orient"} for m in req.orient]
     for t in req.targets:
@@ -105,6 +156,7 @@ def write_outputs(
             image_path=image,
             marks=_marks(req),
             bones_px=_bones_px(result, actor),
+            body_px=_body_px(result, actor),
             title=f"solution 1 of {len(result.solutions)}: work {best.work_j:.1f} J, "
             f"error {best.error_px:.1f} px",
         )

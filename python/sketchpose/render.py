@@ -1,5 +1,5 @@
-"""Pictures of a posing result: the marks and the projected skeleton over the picture
-(:func:`overlay_png`), and the posed actor seen from the front, the side and the top
+"""Pictures of a posing result: the marks, the projected skeleton and the body's silhouette
+over the picture (:func:`overlay_png`), and the posed actor seen from the front, the side and the top
 (:func:`views_png`).
 
 Both draw with Pillow's ImageDraw, which loads in milliseconds where Matplotlib takes
@@ -45,6 +45,9 @@ MARK_STYLES: dict[str, dict[str, Any]] = {
 pixels) of each mark kind in :func:`overlay_png`."""
 
 SKELETON_COLOR = "#2ca02c"
+BODY_COLOR = "#c8a878"
+BODY_ALPHA = 0.45
+"""The silhouette's colour and opacity over the picture (the web page's mannequin's wood)."""
 LEFT_COLOR = "#1f77b4"
 RIGHT_COLOR = "#d62728"
 CENTRE_COLOR = "#444444"
@@ -284,6 +287,7 @@ def overlay_png(
     bones_px: Iterable[tuple[Sequence[float], Sequence[float]]],
     title: str | None = None,
     label_marks: bool = True,
+    body_px: Iterable[tuple[Sequence[float], Sequence[float], float]] = (),
 ) -> None:
     """Draws the marks and the projected posed skeleton over the picture, as a PNG.
 
@@ -292,7 +296,9 @@ def overlay_png(
     its size differs); a plain white canvas when ``None``. ``marks``: dicts
     ``{"joint": str, "xy": (x, y), "kind": "orient" | "target" | "via"}``.
     ``bones_px``: the projected skeleton as segments ``((x0, y0), (x1, y1))`` in image
-    pixels. ``label_marks`` writes each mark's joint name beside it. The layout (output
+    pixels. ``body_px``: the body's silhouette as capsules ``((x0, y0), (x1, y1), radius)``
+    in image pixels, filled (their union, see-through) behind the skeleton.
+    ``label_marks`` writes each mark's joint name beside it. The layout (output
     size and where the picture lies in it) is :func:`overlay_layout`'s.
     """
     if isinstance(width, bool) or isinstance(height, bool):
@@ -308,6 +314,11 @@ def overlay_png(
     segments = [
         (_point(a, f"bones_px[{i}][0]"), _point(b, f"bones_px[{i}][1]")) for i, (a, b) in enumerate(bones_px)
     ]
+    capsules = []
+    for i, (a, b, r) in enumerate(body_px):
+        if not (math.isfinite(r) and r >= 0):
+            raise ValueError(f"body_px[{i}] radius must be finite and not negative, got {r!r}")
+        capsules.append((_point(a, f"body_px[{i}][0]"), _point(b, f"body_px[{i}][1]"), float(r)))
     picture = _read_picture(image_path) if image_path is not None else None
 
     size = (layout.width_px, layout.height_px)
@@ -329,6 +340,13 @@ def overlay_png(
             width=SUPERSAMPLE,
         )
     out = layout.to_output
+    if capsules:
+        # Their union in a mask, then one see-through fill: overlaps are not darker.
+        mask = Image.new("L", canvas.size, 0)
+        body = _Pen(mask)
+        for a, b, r in capsules:
+            body.line([out(*a), out(*b)], 255, 2 * r * layout.scale_x)
+        canvas.paste(BODY_COLOR, (0, 0), mask.point(lambda v: round(v * BODY_ALPHA)))
     for a, b in segments:  # a white edge first, so the bones read on a dark picture
         pen.line([out(*a), out(*b)], "white", 5.5)
     for a, b in segments:

@@ -11,7 +11,15 @@ import pytest
 from PIL import Image
 
 from sketchpose.atomic import atomic_path, write_atomic, write_json_atomic
-from sketchpose.render import LEFT_COLOR, MARK_STYLES, overlay_layout, overlay_png, views_png
+from sketchpose.render import (
+    BODY_ALPHA,
+    BODY_COLOR,
+    LEFT_COLOR,
+    MARK_STYLES,
+    overlay_layout,
+    overlay_png,
+    views_png,
+)
 
 CHAR4 = Path(__file__).resolve().parents[3] / "shared/data/drawings_2d_keypoints/char4/texture.png"
 needs_char4 = pytest.mark.skipif(not CHAR4.exists(), reason="shared/ drawings not present")
@@ -112,6 +120,64 @@ def test_overlay_on_a_white_canvas_draws_the_bone(tmp_path: Path) -> None:
     # far from the bone (and from the header band) the canvas stays white
     assert (patch(170, 60) >= 250).all()
     assert (patch(30, 280) >= 250).all()
+
+
+def test_overlay_fills_the_body_capsule_see_through(tmp_path: Path) -> None:
+    """Within the capsule's radius of its axis (its ends included) the white canvas takes the
+    body's colour at its opacity; beyond it, nothing; two overlapping capsules are no darker."""
+    out = tmp_path / "body.png"
+    a, b, r = (60.0, 60.0), (60.0, 200.0), 20.0
+    overlay_png(
+        out, width=200, height=300, marks=[], bones_px=[], body_px=[(a, b, r), ((60, 120), (140, 120), r)]
+    )
+    pixels = read_png(out).astype(int)
+    layout = overlay_layout(200, 300)
+    tint = [round(255 + (int(BODY_COLOR[k : k + 2], 16) - 255) * BODY_ALPHA) for k in (1, 3, 5)]
+
+    def at(x: float, y: float) -> np.ndarray:
+        u, v = layout.to_output(x, y)
+        return pixels[round(v), round(u)]
+
+    for inside in [(60 + 0.8 * r, 90), (60, 60 - 0.8 * r), (60, 200 + 0.8 * r), (60, 120), (130, 120)]:
+        assert np.abs(at(*inside) - tint).max() <= 2, inside
+    for outside in [(60 + 1.3 * r, 90), (60, 60 - 1.3 * r), (160, 200)]:
+        assert (at(*outside) >= 250).all(), outside
+
+
+def test_the_demos_overlay_shows_the_body_behind_the_skeleton(tmp_path: Path) -> None:
+    """The CLI's overlay.png: the body's silhouette covers the posed chest and the forearms'
+    middles, wider across the torso than across a forearm, and leaves the corners alone."""
+    import sketchpose as sp
+    from sketchpose.demo import DEMO_DIR
+    from sketchpose.outputs import _body_px
+
+    request = sp.parse_request((DEMO_DIR / "request.json").read_text())
+    actor = sp.Actor.default()
+    result = sp.pose(actor, request)
+    px = result.orientation.project(result.solutions[0].positions)
+    index = {n: i for i, n in enumerate(actor.names)}
+    body = _body_px(result, actor)
+
+    def radius(a: str, b: str) -> float:
+        """The radius of the capsule along the bone from joint a to joint b."""
+        return next(r for p, q, r in body if np.allclose(p, px[index[a]]) and np.allclose(q, px[index[b]]))
+
+    s = result.orientation.scale_px_per_m
+    assert s is not None
+    assert radius("Spine", "Spine1") > 1.5 * radius("LeftForeArm", "LeftHand")
+    # A limb's half-width is a share of its bone's length in the picture's scale: 0.035 to 0.065 m.
+    assert 0.035 * s - 1e-9 <= radius("LeftForeArm", "LeftHand") <= 0.065 * s + 1e-9
+    out = tmp_path / "overlay.png"
+    w, h = request.image.width, request.image.height
+    overlay_png(out, width=w, height=h, marks=[], bones_px=[], body_px=body)
+    pixels = read_png(out).astype(int)
+    layout = overlay_layout(w, h)
+    for a, b in [("Spine", "Spine1"), ("LeftForeArm", "LeftHand"), ("RightLeg", "RightFoot")]:
+        u, v = layout.to_output(*(px[index[a]] + px[index[b]]) / 2)
+        assert (pixels[round(v), round(u)] < 250).any(), (a, b)
+    for corner in [(2, 2), (w - 2, h / 2)]:
+        u, v = layout.to_output(*corner)
+        assert (pixels[round(v), round(u)] >= 250).all(), corner
 
 
 def test_overlay_marks_change_pixels_where_they_are(tmp_path: Path) -> None:

@@ -335,6 +335,21 @@ def test_marks_on_the_default_actors_joints_name_a_rigs_joints_by_role(
     assert {k: marks_as[k] for k in expected} == expected
 
 
+def test_an_uploaded_glb_names_its_node_for_each_joint(client: TestClient) -> None:
+    """The page poses the file's own mesh by these: each joint's node in the file (named as
+    the joint), and the file's axes and unit; a BVH rig has no nodes."""
+    import pygltflib
+
+    rig = RIGS / "RobotExpressive.glb"
+    actor = client.post("/api/actors", files={"file": (rig.name, rig.read_bytes())}).json()["actor"]
+    nodes = pygltflib.GLTF2.load(str(rig)).nodes
+    assert [nodes[n].name for n in actor["gltf"]["nodes"]] == [j["name"] for j in actor["joints"]]
+    assert actor["gltf"]["unit_m"] == 1.0
+    assert abs(np.linalg.norm(actor["gltf"]["model_from_file"]) - 1) < 1e-12
+    bvh = RIGS / "cmu_jumping_jacks_excerpt_30fps.bvh"
+    assert "gltf" not in client.post("/api/actors", files={"file": (bvh.name, bvh.read_bytes())}).json()["actor"]
+
+
 def test_an_uploaded_rig_exports_in_its_own_layout(client: TestClient, tmp_path: Path) -> None:
     rig = RIGS / "cmu_jumping_jacks_excerpt_30fps.bvh"
     upload = client.post("/api/actors", files={"file": (rig.name, rig.read_bytes())}).json()

@@ -3,6 +3,8 @@ import { defineConfig } from "vitest/config";
 // The build lands inside the Python package, which serves it (`sketchpose serve`).
 export default defineConfig({
   base: "./",
+  // The web tests read the bundled GLB rig (testdata/rigs) as an asset.
+  assetsInclude: ["**/*.glb"],
   build: {
     outDir: "../python/sketchpose/webapp",
     emptyOutDir: true,

@@ -77,7 +77,8 @@ def _alpha(app: App, points: list[tuple[float, float]]) -> list[int]:
           const g = t.getContext('2d');
           g.drawImage(c, 0, 0);
           const k = c.width / r.width;
-          return pts.map(([x, y]) => g.getImageData(Math.round((x - r.left) * k), Math.round((y - r.top) * k), 1, 1).data[3]);
+          const at = ([x, y]) => [Math.round((x - r.left) * k), Math.round((y - r.top) * k)];
+          return pts.map((p) => g.getImageData(...at(p), 1, 1).data[3]);
         }""",
         points,
     )
@@ -123,7 +124,10 @@ def test_an_uploaded_glbs_own_mesh_is_posed(app: App, artifacts: Path, rig: Path
     app.wait("() => !document.getElementById('body-overlay').hidden")
     s: dict[str, Any] = app.state()
     posed, marks_as = s["posed"], s["actor"]["marks_as"]
-    at = {b: posed["pixels"][posed["names"].index(marks_as[b])] for b in ("Spine1", "Hips", "LeftArm", "LeftForeArm")}
+    at = {
+        b: posed["pixels"][posed["names"].index(marks_as[b])]
+        for b in ("Spine1", "Hips", "LeftArm", "LeftForeArm")
+    }
     upper_arm = list(np.mean([at["LeftArm"], at["LeftForeArm"]], axis=0))
     alphas = _alpha(app, [app.client_xy(xy) for xy in (at["Spine1"], at["Hips"], upper_arm)])
     assert min(alphas) > 200, alphas

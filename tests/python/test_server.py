@@ -347,7 +347,9 @@ def test_an_uploaded_glb_names_its_node_for_each_joint(client: TestClient) -> No
     assert actor["gltf"]["unit_m"] == 1.0
     assert abs(np.linalg.norm(actor["gltf"]["model_from_file"]) - 1) < 1e-12
     bvh = RIGS / "cmu_jumping_jacks_excerpt_30fps.bvh"
-    assert "gltf" not in client.post("/api/actors", files={"file": (bvh.name, bvh.read_bytes())}).json()["actor"]
+    assert (
+        "gltf" not in client.post("/api/actors", files={"file": (bvh.name, bvh.read_bytes())}).json()["actor"]
+    )
 
 
 def test_an_uploaded_rig_exports_in_its_own_layout(client: TestClient, tmp_path: Path) -> None:

@@ -1,7 +1,7 @@
 // The bodies are driven so that each joint's node lands on the solver's joint: against the
 // core's own positions (the demo answer), and against the client's forward kinematics of
 // arbitrary poses for the bundled GLB, read by three.js in its file's own frames.
-import { readFileSync } from "node:fs";
+/// <reference types="vite/client" />
 import * as THREE from "three";
 import { describe, expect, it } from "vitest";
 import { compose, type Posed } from "../../compose";
@@ -9,6 +9,7 @@ import { forward, fromAxisAngle, multiply, project, rotate } from "../../convent
 import actorJson from "../../fixtures/default-actor.json";
 import responseJson from "../../fixtures/demo-response.json";
 import robotJson from "../../fixtures/robot-actor.json";
+import glbUrl from "../../../../testdata/rigs/RobotExpressive.glb?inline";
 import type { ActorJson, PoseResponse, Quaternion, Vec3 } from "../../types";
 import { toCanvas } from "../overlay";
 import { drive } from "./drive";
@@ -19,7 +20,12 @@ import { pictureProjection } from "./projection";
 const actor = actorJson as unknown as ActorJson;
 const response = responseJson as unknown as PoseResponse;
 const robot = robotJson as unknown as ActorJson;
-const GLB = new URL("../../../../testdata/rigs/RobotExpressive.glb", import.meta.url);
+
+/** The bundled GLB's bytes (vite inlines it as a data URL). */
+function glb(): ArrayBuffer {
+  const text = atob(glbUrl.slice(glbUrl.indexOf(",") + 1));
+  return Uint8Array.from(text, (c) => c.charCodeAt(0)).buffer;
+}
 
 /** A fixed pseudo-random sequence (the tests must not change from run to run). */
 function numbers(seed: number): () => number {
@@ -103,8 +109,7 @@ describe("the mannequin", () => {
 
 describe("a GLB's own mesh", () => {
   it("puts each joint's node on the pose's joint, through the file's armature", async () => {
-    const bytes = readFileSync(GLB);
-    const body = await gltfCharacter(bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength), robot);
+    const body = await gltfCharacter(glb(), robot);
     const scales = { [robot.joints[9].name]: 1.25 };
     for (const seed of [1, 2, 3]) {
       const posed = randomPose(robot, seed, scales);
@@ -126,8 +131,7 @@ describe("a GLB's own mesh", () => {
         return i === 0 ? { ...j, offset: rotate(C, offset), rest_rotation: multiply(C, j.rest_rotation) } : { ...j, offset };
       }),
     };
-    const bytes = readFileSync(GLB);
-    const body = await gltfCharacter(bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength), turned);
+    const body = await gltfCharacter(glb(), turned);
     const posed = randomPose(turned, 5);
     drive(body, posed, {});
     expectOn(body, posed, 1e-8);

@@ -95,6 +95,7 @@ class _BodySolution(TypedDict):
     net_potential_j: float
     plausibility: _Plausibility
     error_px: float
+    face_px: float | None
     converged: bool
     iterations: int
     time_us: float
@@ -142,6 +143,7 @@ def solve(
     targets: Sequence[
         tuple[int, float, float, Sequence[tuple[int, float, float]], tuple[float, float] | None]
     ] = ...,
+    face: Sequence[tuple[int, float, float]] = ...,
     camera: str = "weak-perspective",
     focal_px: float | None = None,
     principal_px: tuple[float, float] | None = None,

@@ -12,6 +12,7 @@ import numpy.typing as npt
 
 from . import _native
 from .actors.default import DEFAULT_MASS_KG, DEFAULT_ROLES, DEFAULT_STATURE_M, default_joints
+from .actors.face import FACE_SITES
 from .actors.prior import limb_priors
 from .errors import InputError, InvalidSkeletonError, RigError, UnknownJointError, did_you_mean
 
@@ -144,6 +145,63 @@ class Actor:
             p = self.parents[i]
             if p is not None and children[p] == 1:
                 joints[p]["com_local"] = [factor * v for v in self.joints[p]["com_local"]]
+        return Actor(joints, name=self.name, binding=self.binding, roles=self.roles)
+
+    def with_face_sites(self, on: str = "head") -> Actor:
+        """The actor with the face sites (``actors/face.py``) it lacks, as massless fixed
+        joints under the joint of role ``on``: ``"head"``, so that face marks turn the
+        head, or ``"neck"`` (the chest when there is no neck), rigid with the torso. Placed
+        from the rest pose's shoulders and hips; an actor that has them all is returned as
+        it is. An actor without the roles is bad input for ``face``."""
+        missing = [n for n in FACE_SITES if n not in self.names]
+        if not missing:
+            return self
+        joint_of: dict[str, int] = {}
+        for name, role in self.roles.items():
+            if name in self._index:
+                joint_of.setdefault(role, self._index[name])
+        parent_role = on if on in joint_of or on != "neck" else "chest"
+        needed = ("l_shoulder", "r_shoulder", "l_hip", "r_hip", parent_role)
+        if any(r not in joint_of for r in needed):
+            lacking = ", ".join(r for r in needed if r not in joint_of)
+            raise InputError(
+                "face", f"{self.name} has no {lacking} to put face sites on (name them with --roles)"
+            )
+        positions, rotations = self.forward()
+        at = {r: positions[joint_of[r]] for r in needed}
+        mid_shoulder = (at["l_shoulder"] + at["r_shoulder"]) / 2
+        torso = mid_shoulder[1] - (at["l_hip"][1] + at["r_hip"][1]) / 2
+        parent = joint_of[parent_role]
+        # An offset is in the parent's frame: undo its rest rotation (world_from_joint).
+        x, y, z, w = rotations[parent]
+        q = np.array([-x, -y, -z])
+        joints = [dict(j) for j in self.joints]
+        site = {"rest_rotation": [0.0, 0.0, 0.0, 1.0], "mass_kg": 0.0, "com_local": [0.0, 0.0, 0.0]}
+        if parent not in self.parents:
+            # A joint's bone points at its first child, a leaf's continues its own offset:
+            # a leaf head keeps its bone (and so its limit's meaning) through an end joint.
+            x_, y_, z_, w_ = self.joints[parent]["rest_rotation"]
+            v = np.asarray(self.joints[parent]["offset"], dtype=np.float64)
+            t = 2 * np.cross([-x_, -y_, -z_], v)
+            along = v + w_ * t + np.cross([-x_, -y_, -z_], t)
+            end = f"{self.names[parent]}End"
+            joints.append(
+                {
+                    "name": end,
+                    "parent": parent,
+                    "offset": (0.1 * along / np.linalg.norm(along)).tolist(),
+                    **site,
+                }
+                | {"limit": {"type": "fixed"}, "torso": False}
+            )
+        for name in missing:
+            v = mid_shoulder + torso * np.array(FACE_SITES[name]) - positions[parent]
+            t = 2 * np.cross(q, v)
+            offset = v + w * t + np.cross(q, t)  # v rotated by the inverse rotation
+            joints.append(
+                {"name": name, "parent": parent, "offset": offset.tolist(), **site}
+                | {"limit": {"type": "fixed"}, "torso": False}
+            )
         return Actor(joints, name=self.name, binding=self.binding, roles=self.roles)
 
     def chain(self, effector: str) -> list[str]:

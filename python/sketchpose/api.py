@@ -61,8 +61,11 @@ def pose(
     if not (isinstance(view, int) and 0 <= view <= _MAX_VIEW):
         raise InputError("view", f"must be an integer from 0 to {_MAX_VIEW}, got {view!r:.40}")
     camera = req.camera
+    # Face marks name sites on the head; an actor lacking them gets them for this solve,
+    # and the answer is of the actor's own joints.
+    posed = actor.with_face_sites("head") if any(m.joint not in actor._index for m in req.face) else actor
     raw = _native.solve(
-        actor.skeleton,
+        posed.skeleton,
         image_size=(float(req.image.width), float(req.image.height)),
         orient=_marks(actor, req.orient, "orient"),
         targets=[
@@ -75,6 +78,7 @@ def pose(
             )
             for i, t in enumerate(req.targets)
         ],
+        face=_marks(posed, req.face, "face"),
         camera=camera.model,
         focal_px=camera.focal_px,
         principal_px=None if camera.principal_px is None else tuple(camera.principal_px),
@@ -88,6 +92,11 @@ def pose(
     if view > len(raw["alternatives"]):
         views = 1 + len(raw["alternatives"])
         raise InputError("view", f"no view {view}; these marks give {views} (0 to {views - 1})")
+    if posed is not actor:
+        n = len(actor)
+        for s in raw["solutions"]:
+            for key in ("local_rotations", "world_rotations", "positions"):
+                s[key] = s[key][:n]
     return from_native(actor.names, raw, req.proportions_used(), req.rank_by)
 
 

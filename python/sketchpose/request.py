@@ -265,7 +265,10 @@ class PoseRequest(BaseModel):
     balance, self-intersection and joint comfort; or ``"work"``, the paper's ranking) and
     ``torso`` (``"flexible"``, the default: the spine and clavicles bend onto the torso
     marks within their limits, in the picture plane with drawn proportions; ``"rigid"``: the
-    rest-pose torso, the paper's).
+    rest-pose torso, the paper's) and ``face`` (:class:`Mark` list, distinct: the nose,
+    eyes and ears, ``Nose``, ``LeftEye``, ``RightEye``, ``LeftEar``, ``RightEar``, which
+    the head turns to face after the limbs are posed; an actor with a head role gets the
+    sites when it lacks them, ``docs/algorithms.md``, "Face marks").
     Every mark, pole hints included, must lie inside the image.
     Instances are immutable; use ``model_copy(update=...)`` to derive a variant.
     """
@@ -283,6 +286,7 @@ class PoseRequest(BaseModel):
     proportions: Proportions | None = None
     rank_by: RankBy = "plausibility"
     torso: TorsoMode = "flexible"
+    face: list[Mark] = []
 
     @field_validator("version", mode="before")
     @classmethod
@@ -307,6 +311,12 @@ class PoseRequest(BaseModel):
     def _distinct_targets(cls, targets: list[Target]) -> list[Target]:
         _check_distinct(targets, "has two targets", "targets")
         return targets
+
+    @field_validator("face")
+    @classmethod
+    def _distinct_face(cls, face: list[Mark]) -> list[Mark]:
+        _check_distinct(face, "is marked twice", "face")
+        return face
 
     @field_validator("solutions", mode="before")
     @classmethod
@@ -370,6 +380,7 @@ class PoseRequest(BaseModel):
         for i, target in enumerate(self.targets):
             out.append((f"targets[{i}]", target))
             out.extend((f"targets[{i}].via[{j}]", v) for j, v in enumerate(target.via))
+        out.extend((f"face[{i}]", m) for i, m in enumerate(self.face))
         return out
 
     def to_json(self) -> dict[str, Any]:

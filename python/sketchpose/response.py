@@ -239,6 +239,9 @@ class Solution(Scores):
     plausibility: Plausibility
     limbs: dict[str, Annotated[StrictInt, Field(ge=1)]]
     joints: Annotated[dict[str, JointPose], Field(min_length=1)]
+    face_px: _NonNegative | None = None
+    """With face marks: the face sites' root mean square distance from them after the head
+    turned, pixels (not part of ``error_px``)."""
 
 
 LimbPoses = list[list[dict[str, Quaternion]]]

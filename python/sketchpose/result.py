@@ -102,6 +102,8 @@ class Solution(_Scored):
 
     ``local_rotations`` are relative to the parent (the root's to the model frame, which
     the orientation places); ``world_rotations`` and ``positions`` are in the world.
+    ``face_px``: with face marks, the face sites' root mean square distance from them
+    after the head turned (pixels).
     """
 
     plausibility: Plausibility
@@ -110,6 +112,7 @@ class Solution(_Scored):
     local_rotations: FloatArray
     world_rotations: FloatArray
     positions: FloatArray
+    face_px: float | None = None
 
 
 @dataclass(slots=True)
@@ -204,7 +207,8 @@ def _solution_json(s: Solution) -> dict[str, Any]:
         "prior_j": p.prior_j,
         "score_j": p.score_j,
     }
-    return {**_scores_json(s), "plausibility": terms, "limbs": s.limbs, "joints": joints}
+    face = {} if s.face_px is None else {"face_px": s.face_px}
+    return {**_scores_json(s), "plausibility": terms, "limbs": s.limbs, "joints": joints, **face}
 
 
 def _response_json(result: PoseResult, limb_poses: bool) -> dict[str, Any]:
@@ -295,6 +299,7 @@ def from_native(names: Sequence[str], raw: Mapping[str, Any], proportions: str, 
             s["local_rotations"],
             s["world_rotations"],
             s["positions"],
+            s["face_px"],
         )
         for k, s in enumerate(raw["solutions"])
     ]

@@ -64,7 +64,8 @@ def test_detect_writes_a_request_that_pose_runs(tmp_path):
     assert len(req.orient) >= 5 and len(req.targets) == 4
     assert set(doc["confidence"]) == {m.joint for m in req.orient} | {t.joint for t in req.targets} | {
         v.joint for t in req.targets for v in t.via
-    }
+    } | {m.joint for m in req.face}
+    assert {m.joint for m in req.face} <= {"Nose", "LeftEye", "RightEye", "LeftEar", "RightEar"}
     assert all(0.5 <= c <= 1 for c in doc["confidence"].values())
     assert (marks.parent / req.image.path).resolve() == SKIER.resolve()
     out = tmp_path / "posed"

@@ -38,7 +38,10 @@ export type Vec3 = [number, number, number];
  * balance, self-intersection and joint comfort; or ``"work"``, the paper's ranking) and
  * ``torso`` (``"flexible"``, the default: the spine and clavicles bend onto the torso
  * marks within their limits, in the picture plane with drawn proportions; ``"rigid"``: the
- * rest-pose torso, the paper's).
+ * rest-pose torso, the paper's) and ``face`` (:class:`Mark` list, distinct: the nose,
+ * eyes and ears, ``Nose``, ``LeftEye``, ``RightEye``, ``LeftEar``, ``RightEar``, which
+ * the head turns to face after the limbs are posed; an actor with a head role gets the
+ * sites when it lacks them, ``docs/algorithms.md``, "Face marks").
  * Every mark, pole hints included, must lie inside the image.
  * Instances are immutable; use ``model_copy(update=...)`` to derive a variant.
  */
@@ -54,6 +57,7 @@ export interface PoseRequest {
   proportions?: "actor" | "drawing" | "stretch";
   rank_by?: "plausibility" | "work";
   torso?: "flexible" | "rigid";
+  face?: Mark[];
 }
 /**
  * The picture the marks were made on.
@@ -219,6 +223,7 @@ export interface Solution {
   joints: {
     [k: string]: JointPose;
   };
+  face_px?: number;
 }
 /**
  * Why a full-body pose ranks where it does (``docs/algorithms.md``, "Plausibility"),

@@ -20,6 +20,7 @@ mod camera;
 mod capsule;
 mod comfort;
 mod error;
+mod face;
 mod ik;
 mod limits;
 mod math;

@@ -145,9 +145,9 @@ pub fn plausibility(
 }
 
 /// What one nat of a limb's surprise under the learned pose prior costs, joules: about
-/// what raising a forearm by 5 cm does, so that among alternatives that fit alike and
-/// differ little in work and comfort, the one people hold more often ranks first.
-/// Chosen on the prior's training clips only (`docs/algorithms.md`, "Pose prior").
+/// what raising a forearm and hand (2 kg) by half a metre does, so that among alternatives
+/// that fit alike the one people hold more often ranks first unless it costs far more
+/// work. Chosen on the prior's training clips only (`docs/algorithms.md`, "Pose prior").
 pub const PRIOR_J_PER_NAT: f64 = 10.0;
 
 /// Body density, kg/m^3 (whole-body density is about 1.0 to 1.1 g/cm^3; Dempster 1955).

@@ -3,6 +3,7 @@
 //! plausibility.
 
 use crate::error::Error;
+use crate::face::{face_task, turn_head};
 use crate::ik::{Chain, Goal, LimbProblem, Method, SolverOptions};
 use crate::metrics::Work;
 use crate::orient::{orient, CameraModel, OrientOptions, Orientation};
@@ -83,6 +84,9 @@ pub struct Request {
     pub rank_by: RankBy,
     /// Whether the spine bends onto the torso marks before the limbs are posed.
     pub torso: Torso,
+    /// Marks of face sites (fixed joints on the head: nose, eyes, ears), which the head
+    /// turns to meet after the limbs are posed ([`BodySolution::face_px`]).
+    pub face: Vec<Mark>,
 }
 
 impl Request {
@@ -106,6 +110,7 @@ impl Request {
             proportions: Proportions::Actor,
             rank_by: RankBy::default(),
             torso: Torso::default(),
+            face: Vec::new(),
         }
     }
 }
@@ -134,6 +139,9 @@ pub struct BodySolution {
     pub converged: bool,
     pub iterations: usize,
     pub time_us: f64,
+    /// With face marks, the root mean square distance of the face sites from them after
+    /// the head was turned, pixels (not part of `error_px`).
+    pub face_px: Option<f64>,
 }
 
 /// Why the orientation a response poses in was chosen.
@@ -303,6 +311,9 @@ fn solve_posed(skeleton: &Skeleton, request: &Request, view: usize) -> Result<Re
     let orient_joints: Vec<usize> = request.orient.iter().map(|m| m.joint).collect();
     check_rigid(skeleton, &orient_joints)?;
     let limbs = limb_chains(skeleton, &request.targets)?;
+    let face_marks: Vec<(usize, Vector2<f64>)> =
+        request.face.iter().map(|m| (m.joint, m.pixel)).collect();
+    let face = face_task(skeleton, &face_marks)?;
 
     let rest = skeleton.positions(&skeleton.rest_pose(nalgebra::Isometry3::identity()));
     let model: Vec<Point3<f64>> = orient_joints.iter().map(|&j| rest[j]).collect();
@@ -372,7 +383,7 @@ fn solve_posed(skeleton: &Skeleton, request: &Request, view: usize) -> Result<Re
             }
         })
         .collect();
-    let solutions = rank(
+    let mut solutions = rank(
         &start,
         &start_frames,
         skeleton,
@@ -380,6 +391,13 @@ fn solve_posed(skeleton: &Skeleton, request: &Request, view: usize) -> Result<Re
         count,
         request.rank_by,
     );
+    if let Some(task) = &face {
+        for s in &mut solutions {
+            let (pose, px) = turn_head(skeleton, &s.pose, &orientation.camera, task);
+            s.pose = pose;
+            s.face_px = Some(px);
+        }
+    }
     Ok(Response {
         orientation,
         choice,
@@ -538,6 +556,7 @@ fn compose(start: &Pose, limbs: &[LimbResult], picks: Vec<usize>) -> BodySolutio
         converged: true,
         iterations: 0,
         time_us: 0.0,
+        face_px: None,
     };
     for (limb, &pick) in limbs.iter().zip(&picks) {
         let s = &limb.solutions[pick];
@@ -785,6 +804,15 @@ fn validate_marks(skeleton: &Skeleton, request: &Request) -> Result<(), Error> {
         if request.orient[..i].iter().any(|o| o.joint == m.joint) {
             return Err(Error::DuplicateJoint {
                 field: format!("orient[{i}].joint"),
+                joint: skeleton.joint(m.joint).name.clone(),
+            });
+        }
+    }
+    for (i, m) in request.face.iter().enumerate() {
+        check(&|| format!("face[{i}]"), m.joint, &m.pixel)?;
+        if request.face[..i].iter().any(|o| o.joint == m.joint) {
+            return Err(Error::DuplicateJoint {
+                field: format!("face[{i}].joint"),
                 joint: skeleton.joint(m.joint).name.clone(),
             });
         }

@@ -77,6 +77,7 @@ struct SolveArgs {
     image_size: (f64, f64),
     orient: Vec<MarkTuple>,
     targets: Vec<TargetTuple>,
+    face: Vec<MarkTuple>,
     camera: String,
     focal_px: Option<f64>,
     principal_px: Option<(f64, f64)>,
@@ -90,10 +91,11 @@ struct SolveArgs {
     proportions: String,
 }
 
-const SOLVE_KEYWORDS: [&str; 14] = [
+const SOLVE_KEYWORDS: [&str; 15] = [
     "image_size",
     "orient",
     "targets",
+    "face",
     "camera",
     "focal_px",
     "principal_px",
@@ -141,6 +143,7 @@ impl SolveArgs {
             image_size: get(kwargs, "image_size", None)?,
             orient: get(kwargs, "orient", None)?,
             targets: get(kwargs, "targets", Some(Vec::new()))?,
+            face: get(kwargs, "face", Some(Vec::new()))?,
             camera: get(kwargs, "camera", Some("weak-perspective".into()))?,
             focal_px: get(kwargs, "focal_px", Some(None))?,
             principal_px: get(kwargs, "principal_px", Some(None))?,
@@ -173,6 +176,7 @@ pub(crate) fn solve<'py>(
             image_size,
             orient,
             targets,
+            face,
             camera,
             focal_px,
             principal_px,
@@ -232,6 +236,7 @@ pub(crate) fn solve<'py>(
             ));
         }
         let request = core::Request {
+            face: face.into_iter().map(mark).collect(),
             principal: principal_px.map(|(x, y)| Vector2::new(x, y)),
             solutions,
             method,
@@ -319,6 +324,7 @@ pub(crate) fn solve<'py>(
             terms.set_item(intern!(py, "prior_j"), b.plausibility.prior_j)?;
             d.set_item(intern!(py, "plausibility"), terms)?;
             d.set_item(intern!(py, "error_px"), b.error_px)?;
+            d.set_item(intern!(py, "face_px"), b.face_px)?;
             d.set_item(intern!(py, "converged"), b.converged)?;
             d.set_item(intern!(py, "iterations"), b.iterations)?;
             d.set_item(intern!(py, "time_us"), b.time_us)?;

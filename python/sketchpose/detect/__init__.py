@@ -9,6 +9,7 @@ or a stick figure from its strokes' skeleton instead (``drawing/``, scikit-image
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 import types
@@ -108,9 +109,7 @@ def detect(
             f"{len(people)} people found: person 1, the largest, is marked (choose with --person K)",
             *notes,
         )
-    return Marks(
-        marks.width, marks.height, marks.orient, marks.targets, k, len(people), marks.face_sites, notes
-    )
+    return dataclasses.replace(marks, person=k, people=len(people), notes=notes)
 
 
 class _CallableModule(types.ModuleType):

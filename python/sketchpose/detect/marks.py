@@ -16,6 +16,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import numpy.typing as npt
 
+from ..actors.face import FACE_SITES as SITE_POSITIONS
+from ..actors.face import mirrored_site
 from ..errors import InputError
 from .landmarker import LANDMARKS
 
@@ -47,15 +49,11 @@ HIP_HALF_WIDTH = 0.231
 astronaut's hips are out of the picture)."""
 
 FACE_SITES: Mapping[str, tuple[int, tuple[float, float, float]]] = {
-    "Nose": (0, (0.0, 0.37, 0.34)),
-    "LeftEye": (2, (0.035, 0.445, 0.30)),
-    "RightEye": (5, (-0.035, 0.445, 0.30)),
-    "LeftEar": (7, (0.16, 0.39, 0.10)),
-    "RightEar": (8, (-0.16, 0.39, 0.10)),
+    name: (landmark, SITE_POSITIONS[name])
+    for name, landmark in (("Nose", 0), ("LeftEye", 2), ("RightEye", 5), ("LeftEar", 7), ("RightEar", 8))
 }
 """Face sites: the landmark index and the rest position relative to the mid-shoulder
-joint, in torso lengths (x to the actor's left, y up, z forward), from the detector's world
-landmarks on the two photos, made left-right symmetric."""
+joint, in torso lengths (``actors/face.py``)."""
 
 _L_SHOULDER, _R_SHOULDER, _L_HIP, _R_HIP = 11, 12, 23, 24
 _LIMBS = (  # (via joint, landmark), (target joint, landmark)
@@ -98,7 +96,8 @@ class Marks:
 
     ``person`` is 1 for the largest of the ``people`` found; ``face_sites`` says whether
     the orientation uses the face (the actor then needs face-site joints: see
-    ``with_face_sites``); ``notes`` says what was left out and why.
+    ``with_face_sites``); otherwise ``face`` holds the face sites found, which the head
+    turns to meet (the request's ``face``); ``notes`` says what was left out and why.
     """
 
     width: int
@@ -109,10 +108,16 @@ class Marks:
     people: int = 1
     face_sites: bool = False
     notes: tuple[str, ...] = field(default=())
+    face: tuple[Mark, ...] = ()
 
     def confidences(self) -> dict[str, float]:
         """Each marked joint's confidence (joints are distinct across orient, targets and via)."""
-        marks: list[Mark] = [*self.orient, *self.targets, *(v for t in self.targets for v in t.via)]
+        marks: list[Mark] = [
+            *self.orient,
+            *self.targets,
+            *(v for t in self.targets for v in t.via),
+            *self.face,
+        ]
         return {m.joint: round(m.confidence, 4) for m in marks}
 
     def mirrored(self, actor: Actor | None = None) -> Marks:
@@ -133,6 +138,9 @@ class Marks:
         def swap(m: Mark) -> Mark:
             return Mark(other(m.joint), m.xy, m.confidence)
 
+        def swap_site(m: Mark) -> Mark:
+            return Mark(mirrored_site(m.joint), m.xy, m.confidence)
+
         orient = tuple(swap(m) for m in self.orient)
         targets = tuple(
             Target(other(t.joint), t.xy, t.confidence, tuple(swap(v) for v in t.via)) for t in self.targets
@@ -140,6 +148,7 @@ class Marks:
         return Marks(
             self.width, self.height, orient, targets, self.person, self.people, self.face_sites,
             (*self.notes, "left and right swapped (the mirrored labelling)"),
+            tuple(swap_site(m) for m in self.face),
         )  # fmt: skip
 
     def request(
@@ -152,14 +161,18 @@ class Marks:
         image: dict[str, Any] = {"width": self.width, "height": self.height}
         if image_path is not None:
             image["path"] = image_path
-        return {
-            "version": 1,
-            "actor": actor,
-            "image": image,
-            "camera": {"model": "weak-perspective"},
-            "orient": [m.to_json() for m in self.orient],
-            "targets": [t.to_json() for t in self.targets],
-        } | ({} if proportions is None else {"proportions": proportions})
+        return (
+            {
+                "version": 1,
+                "actor": actor,
+                "image": image,
+                "camera": {"model": "weak-perspective"},
+                "orient": [m.to_json() for m in self.orient],
+                "targets": [t.to_json() for t in self.targets],
+            }
+            | ({} if proportions is None else {"proportions": proportions})
+            | ({"face": [m.to_json() for m in self.face]} if self.face else {})
+        )
 
 
 _ROLE_OF = {
@@ -276,16 +289,13 @@ def marks_from_landmarks(
     orient = [m for m in orient if 0 <= m.xy[0] <= width and 0 <= m.xy[1] <= height]
 
     face = False
-    if len(orient) < _MIN_ORIENT and orient:
-        sites = [
-            Mark(n, (float(p[i, 0]), float(p[i, 1])), float(c[i]))
-            for n, (i, _) in FACE_SITES.items()
-            if ok[i]
-        ]
-        if len(orient) + len(sites) >= _MIN_ORIENT:
-            orient.extend(sites)
-            face = True
-            notes.append(f"{len(orient) - len(sites)} torso marks: the face sites are used as rigid points")
+    sites = [
+        Mark(n, (float(p[i, 0]), float(p[i, 1])), float(c[i])) for n, (i, _) in FACE_SITES.items() if ok[i]
+    ]
+    if len(orient) < _MIN_ORIENT and orient and len(orient) + len(sites) >= _MIN_ORIENT:
+        orient.extend(sites)
+        face = True
+        notes.append(f"{len(orient) - len(sites)} torso marks: the face sites are used as rigid points")
 
     if len(orient) < _MIN_ORIENT:
         found = ", ".join(m.joint for m in orient) or "none"
@@ -300,40 +310,14 @@ def marks_from_landmarks(
             targets.append(Target(names_of[end_joint], end, float(c[end_i]), (via,) if ok[via_i] else ()))
         elif ok[via_i]:
             targets.append(Target(via.joint, via.xy, via.confidence))
-    return Marks(width, height, tuple(orient), tuple(targets), face_sites=face, notes=tuple(notes))
+    # Sites that do not stand in for torso marks turn the head (two or more: one leaves
+    # its turn about the line to the mark free).
+    turn = () if face or len(sites) < 2 else tuple(sites)
+    return Marks(width, height, tuple(orient), tuple(targets), face_sites=face, notes=tuple(notes), face=turn)
 
 
 def with_face_sites(actor: Actor) -> Actor:
-    """``actor`` with the face sites of ``FACE_SITES`` that it lacks, as massless fixed
-    joints under ``Neck`` (so rigid with the torso: the head held in line with it), placed
-    from its rest torso. An actor that has them all is returned as it is."""
-    from ..actor import Actor
-
-    missing = [n for n in FACE_SITES if n not in actor.names]
-    if not missing:
-        return actor
-    names_of = joint_names(actor)
-    rest = _rest(actor, names_of)
-    mid_shoulder = (rest["LeftArm"] + rest["RightArm"]) / 2
-    torso = mid_shoulder[1] - (rest["LeftUpLeg"][1] + rest["RightUpLeg"][1]) / 2
-    neck = actor.index(names_of["Neck"])
-    x, y, z, w = actor.forward()[1][neck]  # the offset is in the Neck's frame: undo its rest rotation
-    q = np.array([-x, -y, -z])
-    joints = [dict(j) for j in actor.joints]
-    for name in missing:
-        v = mid_shoulder + torso * np.array(FACE_SITES[name][1]) - rest["Neck"]
-        t = 2 * np.cross(q, v)
-        offset = v + w * t + np.cross(q, t)  # v rotated by the inverse rotation
-        joints.append(
-            {
-                "name": name,
-                "parent": neck,
-                "offset": offset.tolist(),
-                "rest_rotation": [0.0, 0.0, 0.0, 1.0],
-                "mass_kg": 0.0,
-                "com_local": [0.0, 0.0, 0.0],
-                "limit": {"type": "fixed"},
-                "torso": False,
-            }
-        )
-    return Actor(joints, name=actor.name, binding=actor.binding, roles=actor.roles)
+    """``actor`` with the face sites it lacks as massless fixed joints under its neck (so
+    rigid with the torso: the head held in line with it), for an upper-body photo whose
+    face stands in for torso marks (``Actor.with_face_sites``)."""
+    return actor.with_face_sites(on="neck")

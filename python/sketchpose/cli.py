@@ -300,6 +300,27 @@ def _cmd_convert(args: argparse.Namespace) -> None:
     print(f"{actor!r} -> {out}")
 
 
+def _cmd_compare(args: argparse.Namespace) -> None:
+    import hashlib
+
+    from .actor import Actor
+    from .compare import differences, read_pose, write_comparison
+
+    actor, sha = Actor.default(), None
+    if args.actor != "default":
+        rig = Path(args.actor)
+        actor = Actor.load(rig, unit=args.unit, roles=args.roles)
+        sha = hashlib.sha256(rig.read_bytes()).hexdigest()  # a session names its rig by it
+    pose = read_pose(args.pose, actor, sha)
+    reference = read_pose(args.reference, actor, sha)
+    rows = differences(pose, reference)
+    written = write_comparison(Path(args.output), pose, reference, rows)
+    for r in rows[: args.top]:
+        bone = "" if r.bone_deg is None else f", bone {r.bone_deg:6.1f} deg"
+        print(f"{r.joint:<16} {r.angle_deg:6.1f} deg{bone}")
+    print(f"wrote {', '.join(str(p) for p in written)}")
+
+
 def _list_of(kind: type, allowed: Sequence[str] | None = None) -> Any:
     def parse(text: str) -> list[Any]:
         items = [t.strip() for t in text.split(",") if t.strip()]
@@ -864,6 +885,28 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _rig_options(c)
     c.set_defaults(run=_cmd_convert)
+
+    cmp = sub.add_parser(
+        "compare",
+        help="compare two postures joint by joint",
+        description="Compare a pose with a reference, joint by joint, and write compare.csv (one row "
+        "per joint, the largest angle first: angle_deg between the two local rotations, world_angle_deg "
+        "between the world rotations, bone_deg between the bones' world directions) and compare.png "
+        "(both poses, the reference dashed, from the front, side and top). Each of POSE and REFERENCE "
+        "is a pose.json (sketchpose pose --format json), a pose the page exported, a saved session "
+        "(posed again) or a BVH clip's frame, clip.bvh:FRAME (from 0); both of one rig.",
+    )
+    cmp.add_argument("pose", help="pose.json, session .json, exported pose .json, or clip.bvh:FRAME")
+    cmp.add_argument("reference", help="the reference, in any of the same forms")
+    cmp.add_argument("-o", "--output", required=True, help=f"output folder. {_SET_HELP}")
+    cmp.add_argument(
+        "--actor",
+        default="default",
+        help="the rig (.bvh, .glb, .gltf) whose joints a pose.json or session names (default: %(default)s)",
+    )
+    cmp.add_argument("--top", type=int, default=5, help="rows printed (default: %(default)s)")
+    _rig_options(cmp)
+    cmp.set_defaults(run=_cmd_compare)
 
     e = sub.add_parser("eval", help="evaluations against ground truth", description="Evaluations.")
     esub = e.add_subparsers(dest="evaluation", required=True, parser_class=_Parser)

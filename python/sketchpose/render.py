@@ -53,6 +53,8 @@ RIGHT_COLOR = "#d62728"
 CENTRE_COLOR = "#444444"
 FLOOR_COLOR = "#8c6d46"
 TEXT_COLOR = "#111111"
+REFERENCE_COLOR = "#8e44ad"
+"""The reference pose of a comparison, dashed (the web page draws it in the same colour)."""
 
 
 class OverlayLayout(NamedTuple):
@@ -144,6 +146,8 @@ class _Pen:
     def dashed(self, a: Point, b: Point, colour: Any, width: float, dash: float = 6.0) -> None:
         """A straight line of ``dash``-long strokes and gaps."""
         length = math.dist(a, b)
+        if length == 0:  # a bone of no length: nothing to draw
+            return
         steps = max(1, int(length // dash))
         for k in range(0, steps, 2):
             t0, t1 = k * dash / length, min(1.0, (k + 1) * dash / length)
@@ -453,14 +457,17 @@ def _axes(pen: _Pen, box: _Box, title: str, hlabel: str, vlabel: str, floor_y: f
         pen.dashed((box.x0, w), (box.x0 + s, w), FLOOR_COLOR, 1.6)
 
 
-def _views_legend(pen: _Pen, size: tuple[int, int]) -> None:
-    """The sides' colours, the floor line and what paleness means, centred at the bottom."""
-    legend = [
+def _views_legend(pen: _Pen, size: tuple[int, int], reference: bool) -> None:
+    """The sides' colours, the floor line, the reference and what paleness means, centred
+    at the bottom."""
+    legend: list[tuple[str | None, str]] = [
         (LEFT_COLOR, "left"),
         (RIGHT_COLOR, "right"),
         (CENTRE_COLOR, "centre"),
         (None, "floor (lowest point)"),
     ]
+    if reference:
+        legend.append((REFERENCE_COLOR, "reference (dashed)"))
     note = "paler: farther from the viewer"
     widths = [34 + pen.text_width(label, 12) for _, label in legend]
     x = (size[0] - sum(widths) - pen.text_width(note, 12) - 24 * len(widths)) / 2
@@ -468,6 +475,8 @@ def _views_legend(pen: _Pen, size: tuple[int, int]) -> None:
     for (colour, label), width in zip(legend, widths, strict=True):
         if colour is None:
             pen.dashed((x, y), (x + 28, y), FLOOR_COLOR, 1.6, dash=5)
+        elif colour == REFERENCE_COLOR:
+            pen.dashed((x, y), (x + 28, y), colour, 3, dash=5)
         else:
             pen.line([(x, y), (x + 28, y)], colour, 3)
             pen.marker("o", (x + 14, y), 6, colour)
@@ -490,6 +499,7 @@ def views_png(
     parents: Sequence[int | None],
     names: Sequence[str] | None = None,
     title: str | None = None,
+    reference: Any = None,
 ) -> None:
     """Draws the posed actor as a stick figure in three orthographic views, as a PNG.
 
@@ -502,7 +512,8 @@ def views_png(
     Z right, Y up) and *top* (seen from above, looking along -Y: X right, Z down, so
     the front is at the bottom). In each, bones nearer the viewer are drawn over farther
     ones and farther ones paler, so depth stays readable where limbs cross. A floor
-    line marks the lowest point in the front and side views.
+    line marks the lowest point in the front and side views. ``reference``: another pose
+    ``(n, 3)`` of the same joints, drawn dashed in ``REFERENCE_COLOR`` behind the actor.
     """
     pts = np.asarray(positions, dtype=float)
     if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) == 0:
@@ -523,11 +534,15 @@ def views_png(
             raise ValueError(f"parents[{i}] must be None or a joint index other than {i}, got {p!r}")
         bones.append((int(p), i))
     colours = [_side_colour(names[i] if names is not None else None) for i in range(n)]
+    ref = None if reference is None else np.asarray(reference, dtype=float)
+    if ref is not None and (ref.shape != pts.shape or not np.all(np.isfinite(ref))):
+        raise ValueError(f"reference must be finite and shaped like positions {pts.shape}, got {ref.shape}")
+    both = pts if ref is None else np.concatenate([pts, ref])
 
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    lo, hi = both.min(axis=0), both.max(axis=0)
     centre = (lo + hi) / 2
     half = max(float((hi - lo).max()) / 2 * 1.12, 0.05)
-    floor_y = float(lo[1])
+    floor_y = float(pts[:, 1].min())
 
     # (title, horizontal axis, vertical axis, vertical pointing down?, labels, depth
     # towards the viewer)
@@ -545,6 +560,10 @@ def views_png(
         x0 = _PANEL_PITCH * k + (_PANEL_PITCH - _PANEL_PX) / 2 + 22
         box = _Box(x0, _PANEL_TOP, _PANEL_PX, centre[h], centre[v], half, down)
         _axes(pen, box, name, hlabel, vlabel, floor_y if v == 1 else None)
+        if ref is not None:
+            for p, c in bones:
+                a, b = box.px(ref[p, h], ref[p, v]), box.px(ref[c, h], ref[c, v])
+                pen.dashed(a, b, _paler(REFERENCE_COLOR, 0.2), 2.6, dash=5)
         # far to near: each bone, and each joint over the bones that meet there
         pale = np.minimum(1.0, 1.6 * (float(near.max()) - near) / (2 * half)) * _FARTHEST_PALENESS
         items = [(near[p] + near[c], 0, p, c) for p, c in bones] + [(2 * near[i], 1, i, i) for i in range(n)]
@@ -554,5 +573,5 @@ def views_png(
             else:
                 shade = _paler(colours[b], float(pale[a] + pale[b]) / 2)
                 pen.line([box.px(pts[a, h], pts[a, v]), box.px(pts[b, h], pts[b, v])], shade, 3.2)
-    _views_legend(pen, size)
+    _views_legend(pen, size, ref is not None)
     _save(_reduced(canvas), path)

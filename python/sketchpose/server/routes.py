@@ -6,6 +6,9 @@
 - ``POST /api/pose``             a v1 request in, the v1 response out
 - ``POST /api/export?format=``   a pose the page shows (``sketchpose-pose`` JSON) out as a
                                  ``bvh``, ``glb`` or ``json`` file in the actor's own layout
+- ``POST /api/reference``        a pose to compare with (multipart ``file``: a session, a pose
+                                 file, or a ``.bvh`` with ``?frame=``), as names, local
+                                 rotations and positions of ``?actor=``'s joints
 - ``GET  /api/demo``             the bundled drawing's request; ``/api/demo/texture.png`` its picture
 - ``GET  /api/openapi.json``     the OpenAPI description
 
@@ -35,6 +38,7 @@ from ..demo import DEMO_DIR
 from ..request import parse_request
 from . import exports
 from .actors import ActorStore, actor_json, read_upload
+from .references import read_reference
 from .errors import ApiError, add_error_handlers
 from .middleware import Guard
 from .openapi import POSE_OPENAPI, add_pose_schemas, pose_query
@@ -115,6 +119,15 @@ def create_app(
         content = await run_in_threadpool(exports.export, actors, await request.body(), fmt)
         headers = {"Content-Disposition": f'attachment; filename="pose.{fmt}"'}
         return Response(content, media_type=exports.EXPORT_TYPES[fmt], headers=headers)
+
+    @app.post("/api/reference")
+    def reference(
+        file: Annotated[UploadFile, File(description="a session or pose .json, or a .bvh clip")],
+        actor: Annotated[str, Query(description="the actor whose joints a .json names")] = "default",
+        frame: Annotated[int | None, Query(description="a .bvh clip's frame, from 0")] = None,
+        rig_sha256: Annotated[str | None, Query(description="the SHA-256 of the rig the page poses")] = None,
+    ) -> dict[str, Any]:
+        return read_reference(actors, file.filename or "reference", file.file, actor, frame, rig_sha256)
 
     @app.get("/api/demo")
     def demo() -> dict[str, Any]:

@@ -1,5 +1,6 @@
 // The JSON API client (python/sketchpose/server.py). Every failure is an ApiError with the
 // server's {"error": {"type", "message"}} or a description of what went wrong on the way.
+import type { Reference } from "./reference";
 import type { ActorJson, DemoJson, PoseRequest, PoseResponse } from "./types";
 
 export class ApiError extends Error {
@@ -58,6 +59,17 @@ export class ApiClient {
       headers: { "Content-Type": "application/json" },
       signal: options.signal,
     });
+  }
+
+  /** A pose to compare with (a session, a pose file, or a BVH clip at `frame`), of the
+   * joints of `actor` (a session posed on a rig names it by `rigSha256`). */
+  reference(file: Blob, name: string, options: { actor: string; frame?: number; rigSha256?: string }): Promise<Reference> {
+    const form = new FormData();
+    form.append("file", file, name);
+    const query = new URLSearchParams({ actor: options.actor });
+    if (options.frame !== undefined) query.set("frame", String(options.frame));
+    if (options.rigSha256) query.set("rig_sha256", options.rigSha256);
+    return this.call("POST", `/api/reference?${query}`, { body: form });
   }
 
   /** The pose the page shows (its "Export pose" document) as a file in the actor's own

@@ -19,6 +19,8 @@ export const CONFIG = {
     skeletonAlt: "#7b4fd1",
     joint3d: "#1aa86b",
     front3d: "#d1432f",
+    /** The reference pose compared with (render.py's REFERENCE_COLOR). */
+    reference: "#8e44ad",
   },
   demoName: "AnimatedDrawings char4 (MIT)",
 } as const;

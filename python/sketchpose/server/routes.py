@@ -38,10 +38,10 @@ from ..demo import DEMO_DIR
 from ..request import parse_request
 from . import exports
 from .actors import ActorStore, actor_json, read_upload
-from .references import read_reference
 from .errors import ApiError, add_error_handlers
 from .middleware import Guard
 from .openapi import POSE_OPENAPI, add_pose_schemas, pose_query
+from .references import read_reference
 from .responses import JSONBytes, pose_body
 
 __all__ = ["DEFAULT_MAX_UPLOAD_BYTES", "WEBAPP_DIR", "create_app"]

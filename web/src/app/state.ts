@@ -2,6 +2,7 @@
 // tests and the console read it as window.__sketchpose.state.
 import { BONE_NAMES } from "../bones";
 import type { Posed } from "../compose";
+import type { Reference } from "../reference";
 import { freshChoices, type Choices, type Picture, type RigRef, type Session } from "../session";
 import type { ActorJson, Mark, PoseResponse } from "../types";
 
@@ -19,6 +20,8 @@ export interface State {
   response: PoseResponse | null;
   posed: Posed | null;
   missing: string | null;
+  /** A second pose compared with the one shown (app/reference.ts). */
+  reference: Reference | null;
   error: string | null;
   /** Completed solves; for each success, the time from sending it to the redrawn views (ms),
    * split into the API round trip and the compose + redraw of both views. */
@@ -41,6 +44,7 @@ export const state: State = {
   response: null,
   posed: null,
   missing: null,
+  reference: null,
   error: null,
   solves: 0,
   timings: [],

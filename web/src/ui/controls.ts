@@ -7,6 +7,7 @@ import { showError } from "../app/errors";
 import { exportFile, exportPose, saveSession } from "../app/export";
 import { history, redo, undo } from "../app/history";
 import { openAny, openPicture, openSession } from "../app/open";
+import { clearReference, openReference } from "../app/reference";
 import { openRig, useDefaultActor } from "../app/rig";
 import { state } from "../app/state";
 import { display, toggleBodyOnPicture, toggleSkeleton } from "./display";
@@ -24,6 +25,9 @@ export function listenControls(): void {
   onFile($<HTMLInputElement>("picture-file"), openPicture);
   onFile($<HTMLInputElement>("rig-file"), openRig);
   onFile($<HTMLInputElement>("session-file"), openSession);
+  onFile($<HTMLInputElement>("reference-file"), (f) => openReference(f, Number($<HTMLInputElement>("reference-frame").value) || 0));
+  $("open-reference").onclick = () => $("reference-file").click();
+  $("clear-reference").onclick = clearReference;
   $("open-picture").onclick = () => $("picture-file").click();
   $("open-rig").onclick = () => $("rig-file").click();
   $("open-session").onclick = () => $("session-file").click();

@@ -28,6 +28,8 @@ export interface OverlayScene {
   posed: Posed | null;
   /** Per posed joint: behind the torso's plane (its bone is drawn dashed). */
   behind: boolean[];
+  /** The reference pose's joints in picture pixels (the posed joints' order), or null. */
+  reference?: XY[] | null;
 }
 
 export class Overlay {
@@ -68,6 +70,22 @@ export class Overlay {
     ctx.fillStyle = "#fff";
     ctx.fillRect(f.dx, f.dy, scene.imageSize[0] * f.scale, scene.imageSize[1] * f.scale);
     if (scene.image) ctx.drawImage(scene.image, f.dx, f.dy, scene.imageSize[0] * f.scale, scene.imageSize[1] * f.scale);
+
+    if (scene.posed && scene.reference) {
+      const px = scene.reference.map((p) => toCanvas(f, p));
+      ctx.strokeStyle = CONFIG.colors.reference;
+      ctx.lineWidth = 3;
+      ctx.lineCap = "round";
+      ctx.setLineDash([7, 5]);
+      scene.posed.parents.forEach((p, i) => {
+        if (p === null) return;
+        ctx.beginPath();
+        ctx.moveTo(...px[p]);
+        ctx.lineTo(...px[i]);
+        ctx.stroke();
+      });
+      ctx.setLineDash([]);
+    }
 
     if (scene.posed) {
       const px = scene.posed.pixels.map((p) => toCanvas(f, p));

@@ -7,6 +7,7 @@ import { renderBodies } from "./bodies";
 import { renderControls } from "./controls";
 import { renderJoints } from "./joints";
 import { renderLimbs } from "./limbs";
+import { referencePixels, referencePositions, renderReference } from "./reference";
 import type { BodyOnPicture } from "./body/onpicture";
 import { display } from "./display";
 import type { Overlay } from "./overlay";
@@ -50,6 +51,7 @@ export class Page implements View {
       selected: state.selected,
       posed: state.posed,
       behind: behind(),
+      reference: referencePixels(),
     });
     const on = display.bodyOnPicture && this.view3d && this.bodyOnPicture && state.posed && state.response;
     if (on) {
@@ -65,6 +67,7 @@ export class Page implements View {
     if (this.view3d) {
       this.view3d.skeletonShown = display.skeleton;
       const body = state.actor && { actor: state.actor, id: state.actorId, bytes: rigSource.bytes };
+      this.view3d.showReference(state.posed && referencePositions(), state.posed?.parents ?? []);
       this.view3d.show(state.posed, state.selected, frontCues(), body, state.response?.proportions.bone_scales ?? {});
     }
     this.drawPicture();
@@ -73,6 +76,7 @@ export class Page implements View {
     renderStatus();
     renderLimbs();
     renderBodies();
+    renderReference();
   }
 
   showError(message: string | null): void {

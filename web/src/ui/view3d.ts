@@ -11,6 +11,7 @@ import type { Posed } from "../compose";
 import { CONFIG } from "../config";
 import type { Vec3 } from "../types";
 import { Body, BODY_LAYER, type BodySource } from "./body/character";
+import { referenceLines, setReferenceLines } from "./reference3d";
 
 /** A front cue: a cone at `at`, pointing along `dir` (unit). */
 export interface Cue {
@@ -40,6 +41,8 @@ export class View3D {
     new THREE.BufferGeometry(),
     new THREE.LineBasicMaterial({ color: CONFIG.colors.skeleton, depthTest: false, transparent: true, opacity: 0.9 }),
   );
+  /** The reference pose compared with, dashed in its own colour. */
+  private readonly reference = referenceLines();
   private readonly holder = new THREE.Group();
   readonly body: Body;
   private readonly ray = new THREE.Raycaster();
@@ -81,7 +84,7 @@ export class View3D {
     this.scene.add(grid, this.group);
     this.skeleton.add(this.bones);
     this.bones.renderOrder = 1;
-    this.group.add(this.holder, this.skeleton);
+    this.group.add(this.holder, this.skeleton, this.reference);
     this.camera.position.set(0, 0, 5);
     this.top.up.set(0, 0, -1);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
@@ -113,6 +116,12 @@ export class View3D {
   /** Shows or hides the skeleton over the body (from the next redraw). */
   set skeletonShown(on: boolean) {
     this.skeleton.visible = on;
+  }
+
+  /** Draws the reference's bones (`parents` as the pose's), or hides them for null; the
+   * next `show` renders it. */
+  showReference(positions: Vec3[] | null, parents: (number | null)[]): void {
+    setReferenceLines(this.reference, positions, parents);
   }
 
   show(posed: Posed | null, selected: string | null, cues: Cue[] = [], body: BodySource | null = null, scales: Record<string, number> = {}): void {

@@ -11,7 +11,8 @@ from typing import Any
 import pytest
 from conftest import App
 
-CONTROLS = "header button:visible, aside button, aside #joints li, aside summary"
+# A section shown only while in use (the comparison with a reference) hides its buttons with it.
+CONTROLS = "header button:visible, aside button:visible, aside #joints li, aside summary"
 
 
 def _open(browser: Any, server_url: str, width: int, height: int) -> App:

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from .actors.face import FACE_SITES
 from .errors import InputError
 
 if TYPE_CHECKING:
@@ -55,9 +56,15 @@ def output_names(formats: Sequence[str] = ()) -> list[str]:
     return [*SET_NAMES, *(f"pose.{fmt}" for fmt in formats)]
 
 
+def _bone_parents(actor: Actor) -> list[int | None]:
+    """Each joint's parent, as the skeleton is drawn: a face site (a mark's point on the
+    head, ``actors/face.py``) hangs from nothing, so it shows as a point, not a bone."""
+    return [None if n in FACE_SITES else p for n, p in zip(actor.names, actor.parents, strict=True)]
+
+
 def _bones_px(result: PoseResult, actor: Actor, rank: int = 0) -> list[tuple[list[float], list[float]]]:
     pixels = result.orientation.project(result.solutions[rank].positions)
-    return [(pixels[p].tolist(), pixels[i].tolist()) for i, p in enumerate(actor.parents) if p is not None]
+    return [(pixels[p].tolist(), pixels[i].tolist()) for i, p in enumerate(_bone_parents(actor)) if p is not None]
 
 
 # The body's capsules: half-widths (metres, for the default actor's 1.75 m) of a torso bone,
@@ -82,7 +89,8 @@ def _body_px(result: PoseResult, actor: Actor, rank: int = 0) -> list[tuple[list
     rest = actor.rest_positions()
     k = float(np.ptp(rest[:, 1])) / _JOINT_SPAN_M
     torso = [bool(j["torso"]) for j in actor.joints]
-    children = {p for p in actor.parents if p is not None}
+    parents = _bone_parents(actor)
+    children = {p for p in parents if p is not None}
 
     def px_per_m(at: np.ndarray) -> float:
         return (
@@ -90,7 +98,7 @@ def _body_px(result: PoseResult, actor: Actor, rank: int = 0) -> list[tuple[list
         )
 
     out = []
-    for i, p in enumerate(actor.parents):
+    for i, p in enumerate(parents):
         if p is None:
             continue
         length = float(np.linalg.norm(positions[i] - positions[p]))
@@ -163,7 +171,7 @@ def write_outputs(
         render.views_png(
             scratch / "views.png",
             positions=best.positions,
-            parents=actor.parents,
+            parents=_bone_parents(actor),
             names=actor.names,
             title="posed actor (solution 1)",
         )

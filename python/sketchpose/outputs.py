@@ -64,7 +64,8 @@ def _bone_parents(actor: Actor) -> list[int | None]:
 
 def _bones_px(result: PoseResult, actor: Actor, rank: int = 0) -> list[tuple[list[float], list[float]]]:
     pixels = result.orientation.project(result.solutions[rank].positions)
-    return [(pixels[p].tolist(), pixels[i].tolist()) for i, p in enumerate(_bone_parents(actor)) if p is not None]
+    parents = _bone_parents(actor)
+    return [(pixels[p].tolist(), pixels[i].tolist()) for i, p in enumerate(parents) if p is not None]
 
 
 # The body's capsules: half-widths (metres, for the default actor's 1.75 m) of a torso bone,

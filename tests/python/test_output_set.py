@@ -199,3 +199,15 @@ def test_output_problems_are_one_line(tmp_path, capsys):
         err = capsys.readouterr().err
         assert err.startswith(f"sketchpose: error: {problem}") and err.count("\n") == 1
     assert (tmp_path / "out" / "overlay.png").is_dir() and (tmp_path / "file").read_text() == "mine"
+
+
+def test_face_sites_are_points_not_bones() -> None:
+    """An actor with face sites (an upper-body photo's) draws its skeleton's bones only:
+    one segment per joint below the root, the five sites left out."""
+    from sketchpose.outputs import _bone_parents, _bones_px
+
+    actor = sp.Actor.default().with_face_sites("neck")
+    result = sp.pose(actor, sp.demo_request())
+    assert len(_bones_px(result, actor)) == len(actor) - 1 - 5
+    sites = {"Nose", "LeftEye", "RightEye", "LeftEar", "RightEar"}
+    assert all(p is None for n, p in zip(actor.names, _bone_parents(actor), strict=True) if n in sites)

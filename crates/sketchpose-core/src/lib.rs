@@ -31,6 +31,7 @@ mod poly;
 mod prior;
 mod proportions;
 mod rank_by;
+mod relax;
 mod skeleton;
 mod solutions;
 mod solve;
@@ -56,6 +57,7 @@ pub use crate::plausibility::{plausibility, segment_capsule, Plausibility, PRIOR
 pub use crate::prior::{LimbPrior, PriorComponent, LIMB_FEATURES};
 pub use crate::proportions::{Proportions, DRAWN_UPRIGHT_FACTOR, MAX_BONE_SCALE, MIN_BONE_SCALE};
 pub use crate::rank_by::RankBy;
+pub use crate::relax::relax_unmarked;
 pub use crate::skeleton::{forward_tree, Joint, Pose, Segment, Skeleton};
 pub use crate::solutions::{best_combinations, enumerate_limb, fits_as_well, LimbSolution};
 pub use crate::solve::{

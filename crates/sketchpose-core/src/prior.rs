@@ -142,6 +142,43 @@ impl LimbPrior {
         (self.negative_log_density(&Features::from(*features)) - self.floor).max(0.0)
     }
 
+    /// The two bone directions (in the torso's frame, mirrored as the features are) of
+    /// the mixture's heaviest component: the way people hold the limb most often. Its
+    /// weight is `exp(log_peak) (2π)^(d/2) / |det U|`.
+    ///
+    /// ```
+    /// use sketchpose_core::{LimbPrior, PriorComponent};
+    /// let mut narrow = [[0.0; 6]; 6];
+    /// let mut wide = [[0.0; 6]; 6];
+    /// (0..6).for_each(|i| { narrow[i][i] = 10.0; wide[i][i] = 1.0 });
+    /// let at = |mean: [f64; 6], log_peak, u| PriorComponent { log_peak, mean, precision_factor: u };
+    /// // The narrow one peaks higher, the wide one weighs more (e^-1 against e^-5).
+    /// let prior = LimbPrior::new([0, 1, 2], [3, 4, 5, 6], false, vec![
+    ///     at([1.0, 0.0, 0.0, 1.0, 0.0, 0.0], 6.0 * 10f64.ln() - 5.0, narrow),
+    ///     at([0.0, -2.0, 0.0, 0.0, 0.0, 3.0], -1.0, wide),
+    /// ])?;
+    /// let [upper, lower] = prior.likeliest();
+    /// assert_eq!((upper.y, lower.z), (-1.0, 1.0));
+    /// # Ok::<(), sketchpose_core::Error>(())
+    /// ```
+    pub fn likeliest(&self) -> [Vector3<f64>; 2] {
+        let log_weight =
+            |(peak, _, u): &(f64, Features, SMatrix<f64, LIMB_FEATURES, LIMB_FEATURES>)| {
+                peak - u.determinant().abs().ln()
+            };
+        let (_, mean, _) = self
+            .mixture
+            .iter()
+            .max_by(|a, b| log_weight(a).total_cmp(&log_weight(b)))
+            .expect("a prior has components");
+        let unit =
+            |v: Vector3<f64>| Unit::try_new(v, 1e-12).map_or(-Vector3::y(), |u| u.into_inner());
+        [
+            unit(Vector3::new(mean[0], mean[1], mean[2])),
+            unit(Vector3::new(mean[3], mean[4], mean[5])),
+        ]
+    }
+
     fn negative_log_density(&self, v: &Features) -> f64 {
         let logs = self
             .mixture

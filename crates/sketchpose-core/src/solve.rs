@@ -10,6 +10,7 @@ use crate::orient::{orient, CameraModel, OrientOptions, Orientation};
 use crate::plausibility::{LimbView, Plausibility, Scorer};
 use crate::proportions::{drawn_bone_scales, Proportions};
 use crate::rank_by::RankBy;
+use crate::relax::relax_unmarked;
 use crate::skeleton::{Pose, Skeleton};
 use crate::solutions::{
     best_combinations, enumerate_limb_after, fits_as_well, limb_work, order_by_fit_then_work,
@@ -339,7 +340,18 @@ fn solve_posed(skeleton: &Skeleton, request: &Request, view: usize) -> Result<Re
     } else {
         first_solves(skeleton, request, &limbs, &orientation)
     };
-    let start = torso.pose.clone();
+    // Limbs without marks hang as people hold them, when ranked by plausibility (the
+    // paper's set-ups keep the rest pose).
+    let start = match request.rank_by {
+        RankBy::Plausibility => {
+            let moved: Vec<usize> = limbs
+                .iter()
+                .flat_map(|l| l.carried.iter().copied())
+                .collect();
+            relax_unmarked(skeleton, torso.pose.clone(), &moved)
+        }
+        RankBy::Work => torso.pose.clone(),
+    };
     let start_frames = skeleton.forward(&start);
     // The solutions are seen by the camera the torso was bent under.
     orientation.camera = torso.camera;

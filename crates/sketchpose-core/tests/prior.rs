@@ -245,3 +245,57 @@ fn among_limb_alternatives_that_fit_alike_the_one_the_prior_expects_comes_first(
         "no limb of the demo has two alternatives that fit alike"
     );
 }
+
+#[test]
+fn an_unmarked_arm_hangs_as_its_prior_holds_it_and_work_ranking_keeps_the_rest_pose() {
+    // The left arm's prior: upper arm straight down, forearm forward (an elbow bent 90°).
+    let s = default_actor();
+    let mean = [0.0, -1.0, 0.0, 0.0, 0.0, 1.0];
+    let primed = s
+        .clone()
+        .with_priors(vec![limb_prior(
+            &s,
+            ["LeftArm", "LeftForeArm", "LeftHand"],
+            ["LeftArm", "RightArm"],
+            mean,
+        )])
+        .unwrap();
+    // Only the right hand is marked: the left arm is free.
+    let mut request = bent_limb(&s, "RightHand");
+    request.solutions = 1;
+    let frame = |pose: &sketchpose_core::Pose| {
+        let p = s.positions(pose);
+        let (l, r, hips, chest) = (
+            p[index(&s, "LeftArm")],
+            p[index(&s, "RightArm")],
+            p[index(&s, "Hips")],
+            p[index(&s, "Spine1")],
+        );
+        let x = (l - r).normalize();
+        let up = chest - hips;
+        let y = (up - x * x.dot(&up)).normalize();
+        let dir = |a: &str, b: &str| (p[index(&s, b)] - p[index(&s, a)]).normalize();
+        let d1 = dir("LeftArm", "LeftForeArm");
+        let d2 = dir("LeftForeArm", "LeftHand");
+        let z = x.cross(&y);
+        (
+            Vector3::new(d1.dot(&x), d1.dot(&y), d1.dot(&z)),
+            Vector3::new(d2.dot(&x), d2.dot(&y), d2.dot(&z)),
+        )
+    };
+    let relaxed = solve(&primed, &request).unwrap();
+    let (upper, lower) = frame(&relaxed.solutions[0].pose);
+    let angle = |a: Vector3<f64>, b: [f64; 3]| a.angle(&Vector3::from(b)).to_degrees();
+    assert!(angle(upper, [0.0, -1.0, 0.0]) < 5.0, "upper arm {upper:?}");
+    assert!(angle(lower, [0.0, 0.0, 1.0]) < 5.0, "forearm {lower:?}");
+    // Ranked by work (the paper's set-up), the free arm stays as the start pose holds it.
+    request.rank_by = sketchpose_core::RankBy::Work;
+    let rest = solve(&primed, &request).unwrap();
+    let (upper, _) = frame(&rest.solutions[0].pose);
+    let (start, _) = frame(&rest.torso.pose);
+    assert!(
+        upper.angle(&start) < 1e-9,
+        "upper arm {upper:?} against {start:?}"
+    );
+    assert!(angle(upper, [0.0, -1.0, 0.0]) > 45.0);
+}

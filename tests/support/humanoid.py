@@ -1,9 +1,10 @@
 """A small humanoid BVH whose joint names map to every role, for tests that need an
-actor rather than a bare hierarchy."""
+actor rather than a bare hierarchy; and the same body seated and without names, whose
+roles neither the names nor the shape give (a rig to map by hand)."""
 
 from __future__ import annotations
 
-__all__ = ["HUMANOID", "humanoid_bvh"]
+__all__ = ["HUMANOID", "SEATED", "humanoid_bvh", "unnamed"]
 
 _ROOT_CHANNELS = "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation"
 
@@ -26,6 +27,22 @@ HUMANOID = {  # joint: (parent, offset in cm), parents first
     "RightForeArm": ("RightArm", (-30, 0, 0)),
     "RightHand": ("RightForeArm", (-25, 0, 0)),
 }
+
+
+SEATED = {
+    **HUMANOID,
+    # The legs straight out in front (+Z): no leg hangs below the pelvis for the shape rules.
+    **{f"{s}Leg": (f"{s}UpLeg", (0, 0, 43)) for s in ("Left", "Right")},
+    **{f"{s}Foot": (f"{s}Leg", (0, 0, 42)) for s in ("Left", "Right")},
+}
+
+
+def unnamed(joints: dict) -> tuple[dict, dict[str, str]]:
+    """``joints`` with each renamed ``j<i>`` in order (no side, no body word), and the new
+    name of each old one."""
+    names = {name: f"j{i}" for i, name in enumerate(joints)}
+    renamed = {names[n]: (None if p is None else names[p], o) for n, (p, o) in joints.items()}
+    return renamed, names
 
 
 def humanoid_bvh(frames: int = 1, joints: dict | None = None) -> str:

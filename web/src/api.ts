@@ -1,7 +1,7 @@
 // The JSON API client (python/sketchpose/server.py). Every failure is an ApiError with the
 // server's {"error": {"type", "message"}} or a description of what went wrong on the way.
 import type { Reference } from "./reference";
-import type { ActorJson, DemoJson, PoseRequest, PoseResponse } from "./types";
+import type { ActorJson, DemoJson, PoseRequest, PoseResponse, RigJoints } from "./types";
 
 export class ApiError extends Error {
   constructor(
@@ -43,10 +43,19 @@ export class ApiClient {
     return this.call("GET", "/api/demo");
   }
 
-  uploadActor(file: Blob, name: string): Promise<{ id: string; actor: ActorJson }> {
+  /** Uploads a rig; `roles` maps its joints to roles (the JSON `--roles` reads). */
+  uploadActor(file: Blob, name: string, roles: Record<string, string> | null = null): Promise<{ id: string; actor: ActorJson }> {
     const form = new FormData();
     form.append("file", file, name);
+    if (roles) form.append("roles", JSON.stringify(roles));
     return this.call("POST", "/api/actors", { body: form });
+  }
+
+  /** A rig file's joints, rest positions and the roles the server's rules find. */
+  rigJoints(file: Blob, name: string): Promise<RigJoints> {
+    const form = new FormData();
+    form.append("file", file, name);
+    return this.call("POST", "/api/rigs/joints", { body: form });
   }
 
   pose(request: PoseRequest, options: PoseOptions = {}): Promise<PoseResponse> {

@@ -9,6 +9,7 @@ import "./style.css";
 import { listenControls } from "./ui/controls";
 import { $ } from "./ui/dom";
 import { listenKeyboard } from "./ui/keyboard";
+import { listenMapping } from "./ui/mapping";
 import { Overlay } from "./ui/overlay";
 import { Page } from "./ui/page";
 import { listenPointer } from "./ui/pointer";
@@ -34,6 +35,7 @@ const page: Page = new Page(
 attachView(page);
 listenPointer(page);
 listenControls();
+listenMapping();
 listenKeyboard();
 new ResizeObserver(() => page.render()).observe($("picture"));
 exposeForTests(page);

@@ -35,6 +35,8 @@ export function freshChoices(proportions: Proportions = "drawing"): Choices {
 export interface RigRef {
   name: string;
   sha256: string;
+  /** The rig's joints mapped to roles by hand (the JSON `--roles` reads), if they were. */
+  roles?: Record<string, string>;
 }
 
 export interface Session {
@@ -176,6 +178,10 @@ export function parseSessionFile(text: string): Session {
   if (r !== null && !(typeof r.name === "string" && typeof r.sha256 === "string" && /^[0-9a-f]{64}$/.test(r.sha256))) {
     throw new Error("session.rig: must be null or {name, sha256} with a 64-digit hex SHA-256");
   }
+  const roles = r?.roles;
+  if (roles !== undefined && !(roles && typeof roles === "object" && !Array.isArray(roles) && Object.values(roles).every((v) => typeof v === "string"))) {
+    throw new Error("session.rig.roles: must be a JSON object of joint name -> role");
+  }
   const view = d.choices?.view ?? 0;
   const limbs = d.choices?.limbs ?? {};
   return {
@@ -187,7 +193,7 @@ export function parseSessionFile(text: string): Session {
       // Sessions saved before the choice existed were posed with the actor's proportions.
       proportions: (d.choices?.proportions ?? "actor") === "drawing" ? "drawing" : "actor",
     },
-    rig: r === null ? null : { name: r.name, sha256: r.sha256 },
+    rig: r === null ? null : { name: r.name, sha256: r.sha256, ...(roles ? { roles: { ...roles } } : {}) },
   };
 }
 

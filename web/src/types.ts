@@ -28,6 +28,18 @@ export interface ActorJson {
   gltf?: { nodes: number[]; model_from_file: Quaternion; unit_m: number };
 }
 
+/** A rig's joints for mapping its roles by hand (POST /api/rigs/joints). */
+export interface RigJoints {
+  names: string[];
+  parents: (number | null)[];
+  /** Rest positions in the file's own axes and unit. */
+  positions: Vec3[];
+  /** Joint -> role, as the server's rules find them. */
+  roles: Record<string, string>;
+  /** The roles an actor needs that the rules do not find. */
+  missing: string[];
+}
+
 export interface DemoJson {
   request: { image: { width: number; height: number }; orient: Mark[]; targets: Target[] };
   image: string;

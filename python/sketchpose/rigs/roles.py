@@ -53,6 +53,7 @@ __all__ = [
     "SHARED_ROLES",
     "assign_roles",
     "find_role",
+    "parse_mapping",
     "read_mapping",
     "side_and_part",
 ]
@@ -117,13 +118,24 @@ def read_mapping(path: str | os.PathLike[str]) -> dict[str, str]:
     """A user mapping file: a JSON object from joint name to role."""
     p = Path(path)
     try:
-        data = json.loads(p.read_text(encoding="utf-8"))
+        text = p.read_text(encoding="utf-8")
     except OSError as e:
         raise RigError(f"{p}: cannot read the role mapping: {e.strerror}", "roles") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+    except UnicodeDecodeError as e:
         raise RigError(f"{p}: the role mapping is not valid JSON: {e}", "roles") from None
+    return parse_mapping(text, str(p))
+
+
+def parse_mapping(text: str, source: str | None = None) -> dict[str, str]:
+    """A mapping's JSON text (from the file ``source``, named in the message): an object of
+    joint name -> role. The names and roles are checked against a rig by :func:`assign_roles`."""
+    where = f"{source}: " if source else ""
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise RigError(f"{where}the role mapping is not valid JSON: {e}", "roles") from None
     if not isinstance(data, dict) or not all(isinstance(v, str) for v in data.values()):
-        raise RigError(f"{p}: the role mapping must be a JSON object of joint name -> role", "roles")
+        raise RigError(f"{where}the role mapping must be a JSON object of joint name -> role", "roles")
     return data
 
 

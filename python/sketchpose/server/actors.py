@@ -3,11 +3,13 @@ path), and the JSON that describes one to the web app."""
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import secrets
 import shutil
 import tempfile
 import threading
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any, BinaryIO
 
@@ -15,7 +17,7 @@ from ..actor import Actor
 from ..errors import BadTargetError, InputError
 from ..rigs import RIG_EXTENSIONS
 from ..rigs.gltf_uri import embedded_only
-from ..rigs.roles import assign_roles
+from ..rigs.roles import assign_roles, parse_mapping
 from .errors import ApiError
 
 __all__ = [
@@ -25,6 +27,7 @@ __all__ = [
     "actor_json",
     "footprint",
     "read_upload",
+    "saved_upload",
 ]
 
 MAX_UPLOADED_ACTORS = 16
@@ -162,8 +165,12 @@ def _check_rig(name: str, head: bytes) -> str:
     return suffix
 
 
-def read_upload(name: str, file: BinaryIO) -> Actor:
-    """The actor of an uploaded rig file called ``name`` (its name on the user's machine)."""
+@contextlib.contextmanager
+def saved_upload(name: str, file: BinaryIO) -> Iterator[Path]:
+    """An uploaded rig file called ``name`` (its name on the user's machine), checked and
+    written to a private temporary file for the readers, which is removed afterwards. An
+    ``InputError`` inside is the client's, with the temporary path replaced by ``name``;
+    a role mapping's keeps its field (``roles``), any other names ``file``."""
     name = Path(name).name
     head = file.read(64)
     suffix = _check_rig(name, head)
@@ -174,14 +181,25 @@ def read_upload(name: str, file: BinaryIO) -> Actor:
             out.write(head)
             shutil.copyfileobj(file, out)
         try:
-            actor = Actor.load(str(path))
-            if actor.binding is not None and actor.binding.rig.kind == "gltf":
-                # Loading read no reference; exporting would follow them (see rigs/gltf_uri.py).
-                embedded_only(actor.binding.rig.source, str(path))
-            return actor
+            yield path
+        except ApiError:
+            raise
         except InputError as e:
             # The problem may name the private temp file; the user knows it by its name.
             problem = e.problem.replace(str(path), name)
-            raise ApiError(400, type(e).__name__, "file", problem) from None
+            field = "roles" if e.field == "roles" else "file"
+            raise ApiError(400, type(e).__name__, field, problem) from None
     finally:
         shutil.rmtree(folder, ignore_errors=True)
+
+
+def read_upload(name: str, file: BinaryIO, roles: str | None = None) -> Actor:
+    """The actor of an uploaded rig file called ``name``, with the role mapping ``roles``
+    (the JSON text ``--roles`` reads from a file) when one is sent."""
+    with saved_upload(name, file) as path:
+        mapping = None if roles is None else parse_mapping(roles)
+        actor = Actor.load(str(path), roles=mapping)
+        if actor.binding is not None and actor.binding.rig.kind == "gltf":
+            # Loading read no reference; exporting would follow them (see rigs/gltf_uri.py).
+            embedded_only(actor.binding.rig.source, str(path))
+        return actor

@@ -2,7 +2,10 @@
 
 - ``GET  /api/health``           liveness and version
 - ``GET  /api/actors/default``   the default actor (``Actor.to_json()``) and its posable chains
-- ``POST /api/actors``           upload a rig file (multipart field ``file``: .bvh, .glb, .gltf)
+- ``POST /api/actors``           upload a rig file (multipart field ``file``: .bvh, .glb, .gltf;
+                                 optional ``roles``: a role mapping's JSON, as ``--roles`` reads)
+- ``POST /api/rigs/joints``      a rig file's joints, rest positions and the roles found, for
+                                 mapping its roles by hand (multipart field ``file``)
 - ``POST /api/pose``             a v1 request in, the v1 response out
 - ``POST /api/export?format=``   a pose the page shows (``sketchpose-pose`` JSON) out as a
                                  ``bvh``, ``glb`` or ``json`` file in the actor's own layout
@@ -25,7 +28,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Annotated, Any
 
-from fastapi import FastAPI, File, Query, Request, UploadFile
+from fastapi import FastAPI, File, Form, Query, Request, UploadFile
 from fastapi.responses import FileResponse, HTMLResponse, Response
 from fastapi.staticfiles import StaticFiles
 from starlette.concurrency import run_in_threadpool
@@ -43,6 +46,7 @@ from .middleware import Guard
 from .openapi import POSE_OPENAPI, add_pose_schemas, pose_query
 from .references import read_reference
 from .responses import JSONBytes, pose_body
+from .rig_joints import read_rig_joints
 
 __all__ = ["DEFAULT_MAX_UPLOAD_BYTES", "WEBAPP_DIR", "create_app"]
 
@@ -95,9 +99,18 @@ def create_app(
     @app.post("/api/actors", status_code=201)
     def upload_actor(
         file: Annotated[UploadFile, File(description="a .bvh, .glb or .gltf rig")],
+        roles: Annotated[
+            str | None, Form(description='a role mapping, JSON {"joint name": "role", ...}')
+        ] = None,
     ) -> dict[str, Any]:
-        actor = read_upload(file.filename or "upload", file.file)
+        actor = read_upload(file.filename or "upload", file.file, roles)
         return {"id": actors.add(actor), "actor": actor_json(actor)}
+
+    @app.post("/api/rigs/joints")
+    def rig_joints(
+        file: Annotated[UploadFile, File(description="a .bvh, .glb or .gltf rig")],
+    ) -> dict[str, Any]:
+        return read_rig_joints(file.filename or "upload", file.file).to_json()
 
     @app.post("/api/pose", openapi_extra=POSE_OPENAPI)
     async def pose_request(request: Request) -> Response:

@@ -9,7 +9,12 @@ import { toggleMirror } from "./choices";
 import { demoMarks, loadDefaults } from "./demo";
 import { history, redo, undo } from "./history";
 import { usePicture } from "./picture";
-import { openRig, useDefaultActor } from "./rig";
+import { useDefaultActor } from "./rig";
+import { openRig } from "./rigopen";
+import { assignJoint, finishMapping, mapping } from "./mapping";
+import { ApiError } from "../api";
+import { REQUIRED_ROLES } from "../mapping";
+import { parseSessionFile, toSessionFile } from "../session";
 import { api } from "./server";
 import { picture, state } from "./state";
 import { attachView } from "./view";
@@ -169,6 +174,53 @@ describe("rigs", () => {
     expect([state.actor, state.actorId, state.session.rig]).toEqual([defaultActor, "default", null]);
     expect(calls.reframe).toBe(2);
     state.actor = state.defaultActor = null;
+  });
+});
+
+describe("a rig mapped by hand", () => {
+  const names = "abcdefghijklmnop".split("");
+  const rigJoints = {
+    names,
+    parents: [null, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14],
+    positions: Array.from({ length: 16 }, (_, i) => [0, i, 0]),
+    roles: { a: "pelvis" },
+    missing: ["chest"],
+  } as never;
+
+  it("roles not found open the mapping step; a refused map keeps it and the actor; Done poses the rig with the map", async () => {
+    const defaultActor = { name: "default", joints: [], chains: {}, marks_as: {} } as never;
+    const mapped = { name: "rig", joints: [], chains: {}, marks_as: {} } as never;
+    state.defaultActor = state.actor = defaultActor;
+    const upload = vi
+      .spyOn(api, "uploadActor")
+      .mockRejectedValueOnce(new ApiError(400, "RigError", "roles: no joint for the roles chest", "roles"))
+      .mockRejectedValueOnce(new ApiError(400, "RigError", "roles: unknown joint 'zz'", "roles"))
+      .mockResolvedValueOnce({ id: "upload-2", actor: mapped });
+    vi.spyOn(api, "rigJoints").mockResolvedValue(rigJoints);
+    const file = new File([new TextEncoder().encode("rig")], "odd.glb");
+    await openRig(file);
+    expect(upload).toHaveBeenLastCalledWith(file, "odd.glb", null);
+    const step = mapping.step!;
+    expect(step.why).toBe("roles: no joint for the roles chest");
+    // Started from the roles the server found.
+    expect(step.map.toJson()).toEqual({ a: "pelvis" });
+    expect(state.actor).toBe(defaultActor);
+    REQUIRED_ROLES.slice(1).forEach((_, i) => assignJoint(names[i + 1]));
+    expect(step.map.complete).toBe(true);
+    const map = step.map.toJson();
+    await finishMapping({ zz: "pelvis" });
+    expect(state.error).toBe("roles: unknown joint 'zz'");
+    expect([mapping.step, state.actor, state.session.marks]).toEqual([step, defaultActor, ownMarks]);
+    await finishMapping();
+    expect(upload).toHaveBeenLastCalledWith(file, "odd.glb", map);
+    expect(mapping.step).toBeNull();
+    expect([state.actor, state.actorId, state.error]).toEqual([mapped, "upload-2", null]);
+    expect(state.session.rig?.roles).toEqual(map);
+    expect(state.session.marks).toEqual(ownMarks);
+    // The session file carries the map.
+    expect(parseSessionFile(toSessionFile(state.session)).rig?.roles).toEqual(map);
+    state.actor = state.defaultActor = null;
+    state.session.rig = null;
   });
 });
 

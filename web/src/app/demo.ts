@@ -7,7 +7,7 @@ import { autosaved } from "./autosave";
 import { describe, showError } from "./errors";
 import { edit } from "./history";
 import { decode, readAs, usePicture } from "./picture";
-import { expectRig } from "./rig";
+import { expectRig } from "./rigopen";
 import { nextUnmarked } from "./selection";
 import { api } from "./server";
 import { state } from "./state";

@@ -6,7 +6,7 @@ import { describe, showError } from "./errors";
 import { api } from "./server";
 import { state } from "./state";
 
-function download(name: string, content: string | Blob): void {
+export function download(name: string, content: string | Blob): void {
   const blob = typeof content === "string" ? new Blob([content], { type: "application/json" }) : content;
   const url = URL.createObjectURL(blob);
   const a = document.createElement("a");

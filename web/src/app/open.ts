@@ -3,7 +3,7 @@
 import { freshChoices, parseSessionFile } from "../session";
 import { describe, showError } from "./errors";
 import { decode, readAs, usePicture } from "./picture";
-import { expectRig, openRig } from "./rig";
+import { expectRig, openRig } from "./rigopen";
 import { state } from "./state";
 
 export async function openPicture(file: File): Promise<void> {

@@ -2,6 +2,7 @@
 import { BONE_NAMES, isBone } from "../bones";
 import { boneOf } from "./actor";
 import { showError } from "./errors";
+import { assignJoint, mapping } from "./mapping";
 import { state } from "./state";
 import { view } from "./view";
 
@@ -21,8 +22,9 @@ export function nextUnmarked(after: string | null): string | null {
   return null;
 }
 
-/** A joint clicked in the 3D view (the actor's name). */
+/** A joint clicked in the 3D view (the actor's name; the rig's while it is mapped). */
 export function pickJoint(joint: string): void {
+  if (mapping.step) return assignJoint(joint);
   const bone = boneOf(joint);
   if (isBone(bone)) select(bone);
   else showError(`${joint} cannot carry a mark`);

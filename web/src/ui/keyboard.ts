@@ -4,6 +4,7 @@ import { BONES, BONE_NAMES, type BoneName } from "../bones";
 import { limbOf, nextSolution, toggleMirror } from "../app/choices";
 import { exportPose, saveSession } from "../app/export";
 import { edit, redo, undo } from "../app/history";
+import { mapping, undoMapping } from "../app/mapping";
 import { select } from "../app/selection";
 import { state } from "../app/state";
 import { removeMark } from "../session";
@@ -23,7 +24,8 @@ export function listenKeyboard(): void {
     const key = e.key.toLowerCase();
     const actions: Record<string, () => void> = ctrl
       ? {
-          z: e.shiftKey ? redo : undo,
+          // While a rig is mapped, undo takes back its last assignment.
+          z: mapping.step ? undoMapping : e.shiftKey ? redo : undo,
           y: redo,
           s: saveSession,
           e: exportPose,

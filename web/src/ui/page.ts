@@ -1,5 +1,7 @@
 // The page's views, each drawn from the state: what the app redraws through (app/view.ts).
 import { marksAs, torsoJoints } from "../app/actor";
+import { mapping } from "../app/mapping";
+import { restPose } from "../mapping";
 import { picture, rigSource, state } from "../app/state";
 import { behindBody, facing } from "../depth";
 import type { View } from "../app/view";
@@ -7,6 +9,7 @@ import { renderBodies } from "./bodies";
 import { renderControls } from "./controls";
 import { renderJoints } from "./joints";
 import { renderLimbs } from "./limbs";
+import { MAPPED_COLOR, renderMapping } from "./mapping";
 import { referencePixels, referencePositions, renderReference } from "./reference";
 import type { BodyOnPicture } from "./body/onpicture";
 import { display } from "./display";
@@ -64,7 +67,15 @@ export class Page implements View {
 
   render(): void {
     // The 3D view first: it poses the body that the picture's overlay draws too.
-    if (this.view3d) {
+    const step = mapping.step;
+    if (this.view3d && step) {
+      // The rig being mapped, at rest: no body, its joints with a role coloured.
+      this.view3d.skeletonShown = true;
+      this.view3d.showReference(null, []);
+      const colours = Object.fromEntries(Object.keys(step.map.toJson()).map((j) => [j, MAPPED_COLOR]));
+      const selected = step.map.selected === null ? null : (step.map.jointOf(step.map.selected) ?? null);
+      this.view3d.show(restPose(step.rig.names, step.rig.parents, step.rest), selected, [], null, {}, colours);
+    } else if (this.view3d) {
       this.view3d.skeletonShown = display.skeleton;
       const body = state.actor && { actor: state.actor, id: state.actorId, bytes: rigSource.bytes };
       this.view3d.showReference(state.posed && referencePositions(), state.posed?.parents ?? []);
@@ -77,6 +88,7 @@ export class Page implements View {
     renderLimbs();
     renderBodies();
     renderReference();
+    renderMapping();
   }
 
   showError(message: string | null): void {

@@ -1,5 +1,6 @@
 // The state and a few coordinates for the browser tests and the console, as
 // window.__sketchpose.
+import { assignJoint, mapping } from "../app/mapping";
 import { isIdle } from "../app/solve";
 import { state } from "../app/state";
 import type { XY } from "../types";
@@ -37,6 +38,14 @@ export function exposeForTests(page: Page): void {
     bodyJoint(joint: string): number[] | null {
       return page.view3d?.body.jointWorld(joint) ?? null;
     },
+    /** The mapping step under way: its map (joint -> role), the selected role, the
+     * required roles still to assign; null when none is. */
+    mapping(): { map: Record<string, string>; selected: string | null; toAssign: string[]; why: string | null } | null {
+      const step = mapping.step;
+      return step && { map: step.map.toJson(), selected: step.map.selected, toAssign: step.map.toAssign, why: step.why };
+    },
+    /** Assigns the selected role to a rig joint, as a click on its sphere does. */
+    assignJoint,
     get idle(): boolean {
       return isIdle();
     },

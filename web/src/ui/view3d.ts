@@ -124,7 +124,16 @@ export class View3D {
     setReferenceLines(this.reference, positions, parents);
   }
 
-  show(posed: Posed | null, selected: string | null, cues: Cue[] = [], body: BodySource | null = null, scales: Record<string, number> = {}): void {
+  /** `colours`: each joint's own colour (a rig being mapped: those with a role), drawn
+   * larger, for clicking. */
+  show(
+    posed: Posed | null,
+    selected: string | null,
+    cues: Cue[] = [],
+    body: BodySource | null = null,
+    scales: Record<string, number> = {},
+    colours: Record<string, string> | null = null,
+  ): void {
     this.selected = selected;
     this.body.show(body, posed, scales);
     if (!posed) {
@@ -149,8 +158,9 @@ export class View3D {
       mesh.name = posed.names[i];
       mesh.visible = true;
       const on = posed.names[i] === this.selected;
-      (mesh.material as THREE.MeshBasicMaterial).color.set(on ? CONFIG.colors.selected : CONFIG.colors.joint3d);
-      mesh.scale.setScalar(on ? 1.6 : 1);
+      const own = colours?.[posed.names[i]] ?? CONFIG.colors.joint3d;
+      (mesh.material as THREE.MeshBasicMaterial).color.set(on ? CONFIG.colors.selected : own);
+      mesh.scale.setScalar((on ? 1.6 : 1) * (colours ? 1.5 : 1));
     });
     this.joints.slice(posed.names.length).forEach((m) => (m.visible = false));
     this.showCues(cues);

@@ -143,13 +143,15 @@ def _cmd_demo(args: argparse.Namespace) -> None:
 
 
 def _cmd_pose(args: argparse.Namespace) -> None:
-    from .outputs import read_request
+    from .outputs import actor_for, read_request
 
     path = Path(args.request)
+    req = read_request(path)
     _run(
-        read_request(path),
+        req,
         path.parent,
         Path(args.output),
+        actor_for(req, path.parent, unit=args.unit, roles=args.roles),
         formats=args.format,
         image_outside_ok=args.allow_image_outside,
     )
@@ -858,6 +860,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="read image.path even where it lies outside the request file's folder "
         "(by default only a picture inside it, after resolving links, is read)",
     )
+    _rig_options(p)
     p.set_defaults(run=_cmd_pose)
     _add_batch(sub)
 

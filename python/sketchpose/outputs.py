@@ -202,14 +202,19 @@ def image_for(req: PoseRequest, base: Path, outside_ok: bool = False) -> Path | 
         raise InputError("image.path", str(e)) from None
 
 
-def actor_for(req: PoseRequest, base: Path) -> Actor:
-    """The request's actor; a rig file's path is relative to the request file."""
+def actor_for(req: PoseRequest, base: Path, *, unit: str | None = None, roles: str | None = None) -> Actor:
+    """The request's actor; a rig file's path is relative to the request file. ``unit`` and
+    ``roles`` (a role mapping file, ``--roles``) are for a rig file."""
     from .actor import Actor
 
     if req.actor == "default":
+        if roles is not None or unit is not None:
+            raise InputError(
+                "roles" if roles else "unit", "given for a rig file, but the request poses the default actor"
+            )
         return Actor.default()
     path = Path(req.actor)
-    return Actor.load(path if path.is_absolute() else base / path)
+    return Actor.load(path if path.is_absolute() else base / path, unit=unit, roles=roles)
 
 
 def pose_into(

@@ -6,6 +6,8 @@ that does not fit the rig is one line naming the field ``roles``."""
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 import warnings
 from pathlib import Path
 from typing import Any
@@ -129,3 +131,47 @@ def test_a_map_for_a_rig_found_by_shape_overrides_it(client: TestClient) -> None
     default = client.post("/api/actors", files={"file": rig}).json()["actor"]["marks_as"]
     assert marks_as["LeftHand"] == default["RightHand"] and marks_as["RightFoot"] == default["LeftFoot"]
     assert renamed["Hips"] == marks_as["Hips"]
+
+
+def test_sketchpose_pose_takes_the_map_the_page_downloads(tmp_path: Path) -> None:
+    (tmp_path / "seated.bvh").write_bytes(RIG[1])
+    (tmp_path / "seated.roles.json").write_text(json.dumps(MAP))
+    named = sp.Actor.load(str(tmp_path / "seated.bvh"), roles=MAP)
+    p = named.rest_positions()
+    rest = dict(zip(named.names, p, strict=True))
+    # The rest pose seen from the front, its height and arm span inside 600 px.
+    scale = 600.0 / float(max(np.ptp(p[:, 0]), np.ptp(p[:, 1])))
+
+    def px(bone: str) -> list[float]:
+        x, y, _ = rest[RENAMED[bone]]
+        return [500.0 + scale * float(x), 800.0 - scale * float(y - p[:, 1].min())]
+
+    orient = ["Hips", "LeftUpLeg", "RightUpLeg", "LeftArm", "RightArm", "Neck"]
+    request = {
+        "version": 1,
+        "actor": "seated.bvh",
+        "image": {"width": 1000, "height": 1000},
+        "camera": {"model": "weak-perspective"},
+        "orient": [{"joint": RENAMED[b], "xy": px(b)} for b in orient],
+        "targets": [{"joint": RENAMED["LeftHand"], "xy": px("LeftHand")}],
+    }
+    (tmp_path / "request.json").write_text(json.dumps(request))
+    run = [
+        sys.executable,
+        "-m",
+        "sketchpose",
+        "pose",
+        str(tmp_path / "request.json"),
+        "-o",
+        str(tmp_path / "out"),
+    ]
+    refused = subprocess.run(run, capture_output=True, text=True, timeout=120)
+    assert refused.returncode == 2 and "no joint for the roles" in refused.stderr, refused.stderr
+    assert len(refused.stderr.strip().splitlines()) == 1
+    posed = subprocess.run(
+        [*run, "--roles", str(tmp_path / "seated.roles.json")], capture_output=True, text=True, timeout=120
+    )
+    assert posed.returncode == 0, posed.stderr
+    result = json.loads((tmp_path / "out" / "result.json").read_text())
+    assert result["limbs"][0]["target"] == RENAMED["LeftHand"]
+    assert result["limbs"][0]["solutions"][0]["error_px"] < 1.0

@@ -11,7 +11,7 @@ WEB_SRC := $(shell find web/src -type f) web/index.html web/package.json web/vit
 
 .DEFAULT_GOAL := help
 PHOTO ?= ../shared/data/photos/coco_000000000785_skier.jpg
-.PHONY: help install install-photo demo demo-photo test test-rust test-python fuzz lint format types bench bench-batch clean eval-mocap serve web test-web test-e2e
+.PHONY: help install install-photo demo demo-photo test test-rust test-python fuzz lint format types bench bench-batch bench-sequence clean eval-mocap serve web test-web test-e2e
 
 help: ## List the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F ':.*## ' '{printf "  make %-12s %s\n", $$1, $$2}'
@@ -84,6 +84,10 @@ bench: install ## Criterion benchmarks, the Python API and the HTTP server bench
 BATCH_ITEMS ?= 10000
 bench-batch: install ## sketchpose batch throughput: 10,000 demo requests (BATCH_ITEMS) on 1 and 2 local workers; writes $(OUT)/bench-batch
 	$(PY) scripts/bench_batch.py --items $(BATCH_ITEMS) --workers 1,2 -o $(OUT)/bench-batch
+
+SEQUENCE_FRAMES ?= 10000
+bench-sequence: install ## sketchpose video on 10,000 frames of given marks (SEQUENCE_FRAMES, a shared clip looped), 3 runs; writes $(OUT)/bench-sequence
+	$(PY) scripts/bench_sequence.py --frames $(SEQUENCE_FRAMES) --runs 3 -o $(OUT)/bench-sequence
 
 MOCAP ?= ../shared/data/bvh
 eval-mocap: install ## Real-motion evaluation over $(MOCAP) (skipped when absent); writes $(OUT)/eval-mocap

@@ -20,6 +20,7 @@ __all__ = [
     "rotation_between",
     "solve",
     "solve_chain",
+    "solve_frames",
 ]
 
 __version__: str
@@ -49,6 +50,12 @@ class Skeleton:
         root_rotation: npt.NDArray[np.float64] | None = None,
         root_translation: npt.NDArray[np.float64] | None = None,
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    def forward_positions(
+        self,
+        local_rotations: npt.NDArray[np.float64],
+        root_rotations: npt.NDArray[np.float64],
+        root_translations: npt.NDArray[np.float64],
+    ) -> npt.NDArray[np.float64]: ...
 
 _FloatArray = npt.NDArray[np.float64]
 
@@ -154,6 +161,13 @@ def solve(
     view: int = 0,
     proportions: str = "actor",
 ) -> _SolveResult: ...
+def solve_frames(
+    skeleton: Skeleton, requests: Sequence[Mapping[str, Any]], *, views: int = 1, workers: int = 1
+) -> list[list[_SolveResult]]:
+    """``solve`` of each request (its keywords, ``view`` left out) in the views ``0`` to
+    ``views - 1`` (fewer where its marks give fewer), the orientation found once, on
+    ``workers`` threads; the first failing request's error is raised."""
+
 def solve_chain(
     skeleton: Skeleton, problem: _ChainProblem, *, method: str, repeats: int = 1, trace: bool = False
 ) -> dict[str, Any]: ...

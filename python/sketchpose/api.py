@@ -15,7 +15,7 @@ from .errors import InputError
 from .request import PoseRequest, parse_request
 from .result import Orientation, PoseResult, from_native
 
-__all__ = ["orient", "pose"]
+__all__ = ["native_request", "orient", "pose", "pose_frames"]
 
 _MAX_VIEW = 64
 """A bound on ``view`` checked before solving (the marks give at most a few views), so
@@ -60,12 +60,23 @@ def pose(
     req = request if isinstance(request, PoseRequest) else parse_request(request)
     if not (isinstance(view, int) and 0 <= view <= _MAX_VIEW):
         raise InputError("view", f"must be an integer from 0 to {_MAX_VIEW}, got {view!r:.40}")
+    raw = _native.solve(actor.skeleton, **native_request(actor, req), view=view)
+    if view > len(raw["alternatives"]):
+        views = 1 + len(raw["alternatives"])
+        raise InputError("view", f"no view {view}; these marks give {views} (0 to {views - 1})")
+    return from_native(actor.names, raw, req.proportions_used(), req.rank_by)
+
+
+def native_request(
+    actor: Actor, req: PoseRequest, marks: Sequence[tuple[float, float]] | None = None
+) -> dict[str, Any]:
+    """``_native.solve``'s keywords for ``req`` (``view`` left out). ``marks``, where given,
+    replace the request's marks' pixels, in the order orient, then each target followed by
+    its via marks (a sequence's smoothed marks, without building requests again)."""
     camera = req.camera
-    raw = _native.solve(
-        actor.skeleton,
-        image_size=(float(req.image.width), float(req.image.height)),
-        orient=_marks(actor, req.orient, "orient"),
-        targets=[
+    if marks is None:
+        orient = _marks(actor, req.orient, "orient")
+        targets = [
             (
                 _joint(actor, t.joint, "targets", i),
                 float(t.xy[0]),
@@ -74,21 +85,64 @@ def pose(
                 None if t.pole is None else (float(t.pole.xy[0]), float(t.pole.xy[1])),
             )
             for i, t in enumerate(req.targets)
-        ],
-        camera=camera.model,
-        focal_px=camera.focal_px,
-        principal_px=None if camera.principal_px is None else tuple(camera.principal_px),
-        solutions=req.solutions,
-        method=req.method,
-        rank_by=req.rank_by,
-        torso=req.torso,
-        view=view,
-        proportions=req.proportions_used(),
+        ]
+    else:
+        xy = iter(marks)
+        orient = [(_joint(actor, m.joint, "orient", i), *next(xy)) for i, m in enumerate(req.orient)]
+        targets = []
+        for i, t in enumerate(req.targets):
+            x, y = next(xy)
+            via = [(_joint(actor, v.joint, f"targets[{i}].via", k), *next(xy)) for k, v in enumerate(t.via)]
+            pole = None if t.pole is None else (float(t.pole.xy[0]), float(t.pole.xy[1]))
+            targets.append((_joint(actor, t.joint, "targets", i), x, y, via, pole))
+    return {
+        "image_size": (float(req.image.width), float(req.image.height)),
+        "orient": orient,
+        "targets": targets,
+        "camera": camera.model,
+        "focal_px": camera.focal_px,
+        "principal_px": None if camera.principal_px is None else tuple(camera.principal_px),
+        "solutions": req.solutions,
+        "method": req.method,
+        "rank_by": req.rank_by,
+        "torso": req.torso,
+        "proportions": req.proportions_used(),
+    }
+
+
+def pose_frames(
+    actor: Actor,
+    requests: Sequence[PoseRequest],
+    marks: Sequence[Sequence[tuple[float, float]] | None] | None = None,
+    *,
+    views: int = 1,
+    workers: int = 1,
+) -> list[list[PoseResult]]:
+    """``pose`` of every request in the views ``0`` to ``views - 1`` (fewer where its marks
+    give fewer), the orientation found once per request, on ``workers`` threads (the core
+    runs without the GIL). ``marks[k]``, where given, replaces request ``k``'s pixels (see
+    ``native_request``). Raises the first failing request's ``InputError``.
+
+    >>> import sketchpose as sp
+    >>> actor, req = sp.Actor.default(), sp.parse_request(sp.demo_request())
+    >>> [[r.orientation.residual_px for r in views] for views in pose_frames(actor, [req], views=2)] == [
+    ...     [sp.pose(actor, req).orientation.residual_px, sp.pose(actor, req, view=1).orientation.residual_px]
+    ... ]
+    True
+    """
+    if not (isinstance(views, int) and 1 <= views <= _MAX_VIEW):
+        raise InputError("views", f"must be an integer from 1 to {_MAX_VIEW}, got {views!r:.40}")
+    given = marks if marks is not None else [None] * len(requests)
+    raws = _native.solve_frames(
+        actor.skeleton,
+        [native_request(actor, r, m) for r, m in zip(requests, given, strict=True)],
+        views=views,
+        workers=workers,
     )
-    if view > len(raw["alternatives"]):
-        views = 1 + len(raw["alternatives"])
-        raise InputError("view", f"no view {view}; these marks give {views} (0 to {views - 1})")
-    return from_native(actor.names, raw, req.proportions_used(), req.rank_by)
+    return [
+        [from_native(actor.names, raw, r.proportions_used(), r.rank_by) for raw in answers]
+        for r, answers in zip(requests, raws, strict=True)
+    ]
 
 
 def orient(

@@ -453,10 +453,12 @@ def _cmd_video(args: argparse.Namespace) -> None:
     from .actor import Actor
     from .outputs import actor_for
     from .sequence import OneEuro, SequenceOptions, Weights, read_marks, solve_sequence, write_sequence
+    from .sequence.outputs import parse_outputs
 
     began = time.perf_counter()
     path = Path(args.input)
     out = Path(args.output)
+    outputs = parse_outputs(args.outputs)
     if args.fps is not None and not 0 < args.fps < float("inf"):
         _fail(f"--fps: must be a positive number of frames per second, got {args.fps:g}")
     marks_bytes: bytes | None = None
@@ -495,7 +497,7 @@ def _cmd_video(args: argparse.Namespace) -> None:
         out,
         str(path),
         time.perf_counter() - began,
-        overlay=not args.no_overlay,
+        outputs=outputs,
         marks=marks_bytes,
         backgrounds=None if frames is None else frames.__iter__,
     )
@@ -555,7 +557,8 @@ def _detect_frames(
 # (tests/python/test_sequence.py ties them to SequenceOptions and Weights).
 VIDEO_WEIGHTS = {"fit": 1.0, "work": 0.1, "rank": 5.0, "view": 5.0, "motion": 0.5, "flip": 20.0}
 VIDEO_FILTERS = {"marks": (2.0, 0.02), "rotations": (2.0, 0.5), "root": (2.0, 0.5)}
-VIDEO_DEFAULTS = {"fps": 30.0, "views": 2, "depth_m": 4.0, "workers": 1}  # fps: a marks file's, a folder's
+VIDEO_DEFAULTS = {"fps": 30.0, "views": 2, "depth_m": 4.0, "workers": 2}
+VIDEO_OUTPUTS = ("bvh", "glb", "jsonl", "report")  # fps: a marks file's, a folder's
 
 
 def _add_video(sub: Any) -> None:
@@ -566,8 +569,9 @@ def _add_video(sub: Any) -> None:
         description="Pose every frame of a video file (mp4, webm, mov, mkv, avi), a folder of numbered "
         "frames (PNG, JPEG) or a marks file (one request v1 per line; a later line may carry only orient "
         "and targets; {} for a frame to interpolate), choose each frame's view and limb solutions over "
-        "the whole sequence (Viterbi), then smooth; write animation.bvh, animation.glb, result.jsonl, "
-        "report.md and, with imageio-ffmpeg installed, overlay.mp4 (README: Video). A video's or a "
+        "the whole sequence (Viterbi), then smooth; write animation.bvh, animation.glb, result.jsonl and "
+        "report.md and, asked for with --outputs and imageio-ffmpeg installed, overlay.mp4 (README: Video). "
+        "A video's or a "
         "folder's marks are found by the photo detector and written as DIR/marks.jsonl, to correct and "
         "pose again; they need pip install 'sketchpose[photo,video]'.",
     )
@@ -615,7 +619,13 @@ def _add_video(sub: Any) -> None:
         help="weak perspective: camera distance (default: %(default)s)",
     )
     v.add_argument("--workers", type=int, default=d.workers, help="solver threads (default: %(default)s)")
-    v.add_argument("--no-overlay", action="store_true", help="do not write overlay.mp4")
+    v.add_argument(
+        "--outputs",
+        default=",".join(VIDEO_OUTPUTS),
+        help="the files to write, comma-separated: bvh (animation.bvh), glb (animation.glb), jsonl "
+        "(result.jsonl), report (report.md and its plots), overlay (overlay.mp4: the frames with the marks "
+        "and the skeleton; slow on long clips), or all (default: %(default)s)",
+    )
     v.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     v.set_defaults(run=_cmd_video)
 

@@ -30,7 +30,7 @@ from sketchpose.sequence import (
     solve_sequence,
     viterbi,
 )
-from sketchpose.sequence.outputs import _rig_tracks
+from sketchpose.sequence.outputs import DEFAULT_OUTPUTS, _rig_tracks
 from sketchpose.sequence.temporal import frame_by_frame
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -59,7 +59,15 @@ def test_viterbi_finds_the_cheapest_path_of_all(seed: int) -> None:
         )
 
     best = min(itertools.product(*(range(n) for n in sizes)), key=total)
-    path, cost = viterbi(unary, lambda t: pair[t])
+    # the programme's dense form: missing choices cost inf, their pairs anything finite
+    k = int(sizes.max())
+    dense_unary = np.full((len(sizes), k), np.inf)
+    dense_pair = rng.uniform(0, 3, (len(sizes) - 1, k, k))
+    for t, n in enumerate(sizes):
+        dense_unary[t, :n] = unary[t]
+        if t:
+            dense_pair[t - 1, : sizes[t - 1], :n] = pair[t]
+    path, cost = viterbi(dense_unary, dense_pair)
     assert cost == pytest.approx(total(best))
     assert total(tuple(path)) == pytest.approx(cost)
 
@@ -70,7 +78,7 @@ def test_viterbi_finds_the_hand_computed_optimum() -> None:
     # 1-1-1: 2 + 0 + 2 = 4, 1-1-0 and 0-1-1: 4 and 6); switch 1: 0-1-0 costs 2, below 3.
     unary = [[0.0, 2.0], [3.0, 0.0], [0.0, 2.0]]
     for switch, want_path, want_cost in ((2.0, [0, 0, 0], 3.0), (1.0, [0, 1, 0], 2.0)):
-        path, cost = viterbi(unary, lambda t, s=switch: [[0.0, s], [s, 0.0]])
+        path, cost = viterbi(unary, [[[0.0, switch], [switch, 0.0]]] * 2)
         assert path == want_path and cost == pytest.approx(want_cost)
 
 
@@ -234,6 +242,7 @@ def test_the_command_lines_defaults_are_the_sequence_options() -> None:
     assert {k: (getattr(d, k).min_cutoff, getattr(d, k).beta) for k in cli.VIDEO_FILTERS} == cli.VIDEO_FILTERS
     assert {k: getattr(d, k) for k in cli.VIDEO_DEFAULTS} == cli.VIDEO_DEFAULTS
     assert all(getattr(d, k).two_way for k in cli.VIDEO_FILTERS)
+    assert cli.VIDEO_OUTPUTS == DEFAULT_OUTPUTS
 
 
 def test_eval_mocap_sequence_reports_both_modes(tmp_path: Path) -> None:

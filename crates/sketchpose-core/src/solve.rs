@@ -238,7 +238,80 @@ pub fn solve_in_view(
     request: &Request,
     view: usize,
 ) -> Result<Response, Error> {
-    let bent = solve_posed(skeleton, request, view)?;
+    let bent = oriented(skeleton, request)?;
+    let mut rigid = None;
+    in_view(skeleton, request, &bent, &mut rigid, view)
+}
+
+/// [`solve_in_view`] for the views `0..views` (fewer where the marks give fewer), the
+/// orientation hypotheses found and chosen among once: each response is the one
+/// [`solve_in_view`] gives for its view, times apart. A sequence poses every frame in
+/// its chosen view and the depth mirror, and this costs about one solve less per frame.
+/// ```
+/// use nalgebra::{UnitQuaternion, Vector2, Vector3};
+/// use sketchpose_core::*;
+///
+/// // A torso of six joints and a right arm (a free shoulder, a fixed hand 0.5 m out).
+/// let joint = |name: &str, parent, offset: [f64; 3], limit, torso| Joint {
+///     name: name.into(),
+///     parent,
+///     offset: Vector3::from(offset),
+///     rest_rotation: UnitQuaternion::identity(),
+///     segment: Segment { mass_kg: 2.0, com_local: Vector3::zeros() },
+///     limit,
+///     torso,
+/// };
+/// let free = || JointLimit::Free;
+/// let skeleton = Skeleton::new(vec![
+///     joint("hips", None, [0.0, 0.0, 0.0], free(), true),
+///     joint("chest", Some(0), [0.0, 0.5, 0.0], free(), true),
+///     joint("head", Some(1), [0.0, 0.3, 0.05], free(), true),
+///     joint("l_shoulder", Some(1), [0.2, 0.2, 0.0], free(), true),
+///     joint("r_shoulder", Some(1), [-0.2, 0.2, 0.0], free(), true),
+///     joint("l_hip", Some(0), [0.1, -0.1, 0.05], free(), true),
+///     joint("r_arm", Some(4), [-0.05, 0.0, 0.0], free(), false),
+///     joint("r_hand", Some(6), [-0.5, 0.0, 0.0], JointLimit::Fixed, false),
+/// ])?;
+/// // The torso's marks where a camera of 200 px per metre at the image centre sees its
+/// // rest pose, and the hand's mark with the arm hanging down.
+/// let pixel = |x: f64, y: f64| Vector2::new(320.0 + 200.0 * x, 240.0 - 200.0 * y);
+/// let orient_marks = [(0, 0.0, 0.0), (1, 0.0, 0.5), (2, 0.0, 0.8), (3, 0.2, 0.7), (4, -0.2, 0.7), (5, 0.1, -0.1)]
+///     .map(|(joint, x, y)| Mark { joint, pixel: pixel(x, y) });
+/// let hand = Target { joint: 7, pixel: pixel(-0.25, 0.2), via: vec![], pole: None };
+/// let request = Request::new([640.0, 480.0], CameraModel::WeakPerspective, orient_marks.to_vec(), vec![hand]);
+/// let both = solve_views(&skeleton, &request, 2)?;
+/// assert_eq!(both.len(), 1 + solve(&skeleton, &request)?.alternatives.len().min(1));
+/// for (view, response) in both.iter().enumerate() {
+///     let alone = solve_in_view(&skeleton, &request, view)?;
+///     assert_eq!(response.orientation, alone.orientation);
+///     assert_eq!(response.solutions[0].pose, alone.solutions[0].pose);
+/// }
+/// # Ok::<(), sketchpose_core::Error>(())
+/// ```
+pub fn solve_views(
+    skeleton: &Skeleton,
+    request: &Request,
+    views: usize,
+) -> Result<Vec<Response>, Error> {
+    let bent = oriented(skeleton, request)?;
+    let mut rigid = None;
+    let count = views.min(bent.candidates.len()).max(1);
+    (0..count)
+        .map(|view| in_view(skeleton, request, &bent, &mut rigid, view))
+        .collect()
+}
+
+/// The response in `view` from the bent torso's hypotheses `bent`, or from the rigid
+/// torso's where a limb misses (see [`solve_in_view`]); `rigid` keeps those hypotheses
+/// once found, for the other views.
+fn in_view(
+    skeleton: &Skeleton,
+    request: &Request,
+    bent: &Oriented,
+    rigid: &mut Option<(Request, Oriented)>,
+    view: usize,
+) -> Result<Response, Error> {
+    let bent = posed_in(skeleton, request, bent, view);
     let misses = bent
         .solutions
         .first()
@@ -246,11 +319,16 @@ pub fn solve_in_view(
     if bent.torso.torso == Torso::Rigid || !misses {
         return Ok(bent);
     }
-    let rigid_request = Request {
-        torso: Torso::Rigid,
-        ..request.clone()
-    };
-    let rigid = solve_posed(skeleton, &rigid_request, view)?;
+    if rigid.is_none() {
+        let rigid_request = Request {
+            torso: Torso::Rigid,
+            ..request.clone()
+        };
+        let found = oriented(skeleton, &rigid_request)?;
+        *rigid = Some((rigid_request, found));
+    }
+    let (rigid_request, found) = rigid.as_ref().expect("just found");
+    let rigid = posed_in(skeleton, rigid_request, found, view);
     let n = request.orient.len() as f64;
     let fit2 = |r: &Response| {
         let limbs: f64 = r
@@ -289,8 +367,19 @@ pub fn solve_in_view(
 /// ```
 pub const RIGID_RETRY_PX: f64 = 5.0;
 
-/// [`solve_in_view`] with the request's torso as asked.
-fn solve_posed(skeleton: &Skeleton, request: &Request, view: usize) -> Result<Response, Error> {
+/// A request checked, its orientation hypotheses (the chosen one first, with why) and
+/// the limbs' first solves from each hypothesis that the choice scored.
+struct Oriented {
+    limbs: Vec<LimbTask>,
+    candidates: Vec<Orientation>,
+    choice: ViewChoice,
+    /// Per candidate, its start and first solves where the choice scored it.
+    started: Vec<Option<(TorsoStart, Vec<LimbSolution>)>>,
+}
+
+/// Checks `request` and finds and chooses among its orientations, the request's torso as
+/// asked.
+fn oriented(skeleton: &Skeleton, request: &Request) -> Result<Oriented, Error> {
     let principal = validate_camera(request)?;
     validate_marks(skeleton, request)?;
     if request.solutions > MAX_SOLUTIONS {
@@ -310,23 +399,40 @@ fn solve_posed(skeleton: &Skeleton, request: &Request, view: usize) -> Result<Re
     let orient_options = request.proportions.orient_options(request.orient_options);
     let mut candidates = orient(&model, &pixels, request.camera, principal, &orient_options)?;
 
-    let (chosen, choice, started) = choose_orientation(skeleton, request, &limbs, &candidates);
+    let (chosen, choice, scored) = choose_orientation(skeleton, request, &limbs, &candidates);
+    let mut started: Vec<Option<(TorsoStart, Vec<LimbSolution>)>> = vec![None; candidates.len()];
+    for (i, s) in scored {
+        started[i] = Some(s);
+    }
     let first = candidates.remove(chosen);
     candidates.insert(0, first);
+    let first = started.remove(chosen);
+    started.insert(0, first);
+    Ok(Oriented {
+        limbs,
+        candidates,
+        choice,
+        started,
+    })
+}
+
+/// The response in `view` (`oriented`'s candidates' order; a view past the last is the last).
+fn posed_in(skeleton: &Skeleton, request: &Request, oriented: &Oriented, view: usize) -> Response {
+    let mut candidates = oriented.candidates.clone();
     let view = view.min(candidates.len() - 1);
     let mut orientation = candidates.remove(view);
-    let (skeleton, bone_scales) = proportioned(skeleton, request, &limbs, &orientation);
+    let limbs = &oriented.limbs;
+    let (skeleton, bone_scales) = proportioned(skeleton, request, limbs, &orientation);
     let skeleton = skeleton.as_ref();
     let choice = if view == 0 {
-        choice
+        oriented.choice
     } else {
         ViewChoice::Requested
     };
-    // The choice's start and first solves were of the unscaled bones in the chosen view.
-    let (torso, firsts) = if view == 0 && request.proportions == Proportions::Actor {
-        started
-    } else {
-        first_solves(skeleton, request, &limbs, &orientation)
+    // The choice's starts and first solves were of the unscaled bones.
+    let (torso, firsts) = match &oriented.started[view] {
+        Some(started) if request.proportions == Proportions::Actor => started.clone(),
+        _ => first_solves(skeleton, request, limbs, &orientation),
     };
     let start = torso.pose.clone();
     let start_frames = skeleton.forward(&start);
@@ -339,7 +445,7 @@ fn solve_posed(skeleton: &Skeleton, request: &Request, view: usize) -> Result<Re
         RankBy::Plausibility => count.max(PLAUSIBLE_ALTERNATIVES),
     };
     let results: Vec<LimbResult> = limbs
-        .into_iter()
+        .iter()
         .zip(firsts)
         .map(|(task, first)| {
             let problem = LimbProblem {
@@ -368,7 +474,7 @@ fn solve_posed(skeleton: &Skeleton, request: &Request, view: usize) -> Result<Re
             LimbResult {
                 target: task.target,
                 solutions,
-                chain: task.chain,
+                chain: task.chain.clone(),
             }
         })
         .collect();
@@ -380,7 +486,7 @@ fn solve_posed(skeleton: &Skeleton, request: &Request, view: usize) -> Result<Re
         count,
         request.rank_by,
     );
-    Ok(Response {
+    Response {
         orientation,
         choice,
         bone_scales,
@@ -388,7 +494,7 @@ fn solve_posed(skeleton: &Skeleton, request: &Request, view: usize) -> Result<Re
         limbs: results,
         solutions,
         torso,
-    })
+    }
 }
 
 /// The `count` best full-body combinations of `limbs`' solutions, posed from `start`, in
@@ -568,16 +674,20 @@ struct LimbTask {
 /// Chooses among the orientation hypotheses with the whole body (DESIGN §4.1): among
 /// those that fit the torso marks about as well as the best, the one whose limbs reach
 /// their marks with the least squared pixel error, then the least work, then the most
-/// upright. Returns its index, why it beat the best-fitting one (`candidates[0]`), its
-/// start pose and, per limb, the first solve (by the request's method) from the chosen start, with its
-/// work and time: the search for alternatives starts from it, and it is a baseline
-/// method's only solve.
+/// upright. Returns its index, why it beat the best-fitting one (`candidates[0]`) and,
+/// for every candidate it scored, its start pose and, per limb, the first solve (by the
+/// request's method) from that start, with its work and time: the search for alternatives
+/// starts from it, and it is a baseline method's only solve.
 fn choose_orientation(
     skeleton: &Skeleton,
     request: &Request,
     limbs: &[LimbTask],
     candidates: &[Orientation],
-) -> (usize, ViewChoice, (TorsoStart, Vec<LimbSolution>)) {
+) -> (
+    usize,
+    ViewChoice,
+    Vec<(usize, (TorsoStart, Vec<LimbSolution>))>,
+) {
     let best_rms = candidates[0].residual_px;
     let n = request.orient.len() as f64;
     let score = |o: &Orientation| {
@@ -595,7 +705,7 @@ fn choose_orientation(
         };
         (score, (torso, firsts))
     };
-    let mut plausible: Vec<_> = candidates
+    let plausible: Vec<_> = candidates
         .iter()
         .enumerate()
         .filter(|(_, o)| o.residual_px <= best_rms * 1.5 + 1.0)
@@ -623,8 +733,9 @@ fn choose_orientation(
     } else {
         compare(&plausible[best].1, &plausible[0].1).1
     };
-    let (index, _, started) = plausible.swap_remove(best);
-    (index, choice, started)
+    let index = plausible[best].0;
+    let scored = plausible.into_iter().map(|(i, _, s)| (i, s)).collect();
+    (index, choice, scored)
 }
 
 /// The skeleton the limbs are posed on in orientation `o`, and its bone factors

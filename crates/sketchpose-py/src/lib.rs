@@ -18,6 +18,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("PRIOR_J_PER_NAT", sketchpose_core::PRIOR_J_PER_NAT)?;
     m.add_class::<skeleton::PySkeleton>()?;
     m.add_function(wrap_pyfunction!(solve::solve, m)?)?;
+    m.add_function(wrap_pyfunction!(solve::solve_frames, m)?)?;
     m.add_function(wrap_pyfunction!(bench::solve_chain, m)?)?;
     m.add_function(wrap_pyfunction!(bench::project_limits, m)?)?;
     m.add_function(wrap_pyfunction!(plausibility::plausibility, m)?)?;

@@ -3,8 +3,8 @@
 use crate::errors::{invalid_skeleton, PyCoreError};
 use crate::panics::guard;
 use nalgebra::{Isometry3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3};
-use numpy::ndarray::{Array2, ArrayView2};
-use numpy::{PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use numpy::ndarray::{Array2, Array3, ArrayView2};
+use numpy::{PyArray2, PyArray3, PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use sketchpose_core as core;
@@ -297,6 +297,57 @@ impl PySkeleton {
                 positions_array(py, &frames),
                 rotations_array(py, frames.iter().map(|t| t.rotation)),
             ))
+        })
+    }
+
+    /// [`Self::forward`]'s positions for many poses at once: local rotations
+    /// `(frames, n, 4)`, each placed by its row of `root_rotations` `(frames, 4)` and
+    /// `root_translations` `(frames, 3)`; positions `(frames, n, 3)`.
+    fn forward_positions<'py>(
+        &self,
+        py: Python<'py>,
+        local_rotations: PyReadonlyArray3<'py, f64>,
+        root_rotations: PyReadonlyArray2<'py, f64>,
+        root_translations: PyReadonlyArray2<'py, f64>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        guard("Skeleton.forward_positions", || {
+            let (locals, rotations, translations) = (
+                local_rotations.as_array(),
+                root_rotations.as_array(),
+                root_translations.as_array(),
+            );
+            let (frames, n) = (locals.shape()[0], self.inner.len());
+            if locals.shape()[1..] != [n, 4]
+                || rotations.shape() != [frames, 4]
+                || translations.shape() != [frames, 3]
+            {
+                return Err(invalid_skeleton(format!(
+                    "local_rotations {:?}, root_rotations {:?} and root_translations {:?} must have shapes (frames, {n}, 4), (frames, 4) and (frames, 3)",
+                    locals.shape(),
+                    rotations.shape(),
+                    translations.shape()
+                )));
+            }
+            let mut out = Array3::<f64>::zeros((frames, n, 3));
+            for f in 0..frames {
+                let local_rotations = rotation_rows(locals.index_axis(numpy::ndarray::Axis(0), f))?;
+                let r = rotations.row(f);
+                let t = translations.row(f);
+                let pose = core::Pose {
+                    world_from_model: Isometry3::from_parts(
+                        Translation3::new(t[0], t[1], t[2]),
+                        quaternion(&[r[0], r[1], r[2], r[3]], "root_rotations")?,
+                    ),
+                    local_rotations,
+                };
+                for (j, frame) in self.inner.forward(&pose).iter().enumerate() {
+                    let v = frame.translation.vector;
+                    for c in 0..3 {
+                        out[(f, j, c)] = v[c];
+                    }
+                }
+            }
+            Ok(PyArray3::from_owned_array(py, out))
         })
     }
 }

@@ -156,6 +156,187 @@ impl SolveArgs {
     }
 }
 
+/// The core's request from [`solve`]'s keywords, and the view asked for.
+fn core_request(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<(core::Request, usize)> {
+    let SolveArgs {
+        image_size,
+        orient,
+        targets,
+        camera,
+        focal_px,
+        principal_px,
+        solutions,
+        method,
+        rank_by,
+        torso,
+        max_iterations,
+        tolerance,
+        view,
+        proportions,
+    } = SolveArgs::from_kwargs(kwargs)?;
+    let proportions = named(
+        "proportions",
+        "proportions",
+        &proportions,
+        &core::Proportions::ALL,
+        core::Proportions::name,
+    )?;
+    let camera = match (camera.as_str(), focal_px) {
+        ("weak-perspective", _) => core::CameraModel::WeakPerspective,
+        ("perspective", Some(focal_px)) => core::CameraModel::Perspective { focal_px },
+        ("perspective", None) => {
+            return Err(input_error(
+                "camera.focal_px",
+                "a perspective camera needs focal_px".into(),
+            ))
+        }
+        (other, _) => {
+            return Err(input_error(
+                "camera.model",
+                format!(
+                    "unknown camera model '{other}'; expected 'weak-perspective' or 'perspective'"
+                ),
+            ))
+        }
+    };
+    let method = method_named(&method)?;
+    let rank_by = named(
+        "rank_by",
+        "ranking",
+        &rank_by,
+        &core::RankBy::ALL,
+        core::RankBy::name,
+    )?;
+    let torso = named(
+        "torso",
+        "torso mode",
+        &torso,
+        &core::Torso::ALL,
+        core::Torso::name,
+    )?;
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(input_error(
+            "tolerance",
+            format!("must be a positive number, got {tolerance}"),
+        ));
+    }
+    let request = core::Request {
+        principal: principal_px.map(|(x, y)| Vector2::new(x, y)),
+        solutions,
+        method,
+        proportions,
+        rank_by,
+        torso,
+        solver: core::SolverOptions {
+            max_iterations,
+            tolerance,
+            ..Default::default()
+        },
+        ..core::Request::new(
+            [image_size.0, image_size.1],
+            camera,
+            orient.into_iter().map(mark).collect(),
+            targets
+                .into_iter()
+                .map(|(joint, x, y, via, pole)| core::Target {
+                    joint,
+                    pixel: Vector2::new(x, y),
+                    via: via.into_iter().map(mark).collect(),
+                    pole: pole.map(|(x, y)| Vector2::new(x, y)),
+                })
+                .collect(),
+        )
+    };
+    Ok((request, view))
+}
+
+/// A response as [`solve`] answers it.
+fn response_dict<'py>(
+    py: Python<'py>,
+    skeleton: &PySkeleton,
+    response: &core::Response,
+) -> PyResult<Bound<'py, PyDict>> {
+    // The poses are of the skeleton with the response's bone factors.
+    let scaled;
+    let skeleton = if response.bone_scales.iter().all(|&f| f == 1.0) {
+        &skeleton.inner
+    } else {
+        scaled = skeleton.inner.with_bone_scales(&response.bone_scales);
+        &scaled
+    };
+    let choice = match response.choice {
+        core::ViewChoice::FitsBest => "fits-best",
+        core::ViewChoice::LimbsFitBetter => "limbs-fit-better",
+        core::ViewChoice::LessWork => "less-work",
+        core::ViewChoice::MoreUpright => "more-upright",
+        core::ViewChoice::Requested => "requested",
+    };
+
+    let out = PyDict::new(py);
+    out.set_item(
+        intern!(py, "orientation"),
+        orientation(py, &response.orientation)?,
+    )?;
+    let alternatives = PyList::empty(py);
+    for o in &response.alternatives {
+        alternatives.append(orientation(py, o)?)?;
+    }
+    out.set_item(intern!(py, "alternatives"), alternatives)?;
+    out.set_item(intern!(py, "choice"), choice)?;
+    out.set_item(
+        intern!(py, "bone_scales"),
+        PyArray1::from_slice(py, &response.bone_scales),
+    )?;
+    let limbs = PyList::empty(py);
+    for l in &response.limbs {
+        let d = PyDict::new(py);
+        d.set_item(intern!(py, "target"), l.target)?;
+        d.set_item(intern!(py, "chain"), l.chain.joints.clone())?;
+        let sols = PyList::empty(py);
+        for s in &l.solutions {
+            sols.append(limb_solution(py, s)?)?;
+        }
+        d.set_item(intern!(py, "solutions"), sols)?;
+        limbs.append(d)?;
+    }
+    out.set_item(intern!(py, "limbs"), limbs)?;
+    let bodies = PyList::empty(py);
+    for b in &response.solutions {
+        let frames = skeleton.forward(&b.pose);
+        let d = PyDict::new(py);
+        d.set_item(intern!(py, "limbs"), b.limbs.clone())?;
+        d.set_item(intern!(py, "work_j"), b.work.work_j)?;
+        d.set_item(intern!(py, "net_potential_j"), b.work.net_potential_j)?;
+        let terms = PyDict::new(py);
+        terms.set_item(intern!(py, "balance_j"), b.plausibility.balance_j)?;
+        terms.set_item(intern!(py, "intersection_j"), b.plausibility.intersection_j)?;
+        terms.set_item(intern!(py, "comfort_j"), b.plausibility.comfort_j)?;
+        terms.set_item(intern!(py, "prior_j"), b.plausibility.prior_j)?;
+        d.set_item(intern!(py, "plausibility"), terms)?;
+        d.set_item(intern!(py, "error_px"), b.error_px)?;
+        d.set_item(intern!(py, "converged"), b.converged)?;
+        d.set_item(intern!(py, "iterations"), b.iterations)?;
+        d.set_item(intern!(py, "time_us"), b.time_us)?;
+        d.set_item(
+            intern!(py, "local_rotations"),
+            rotations_array(py, b.pose.local_rotations.iter().copied()),
+        )?;
+        d.set_item(
+            intern!(py, "world_rotations"),
+            rotations_array(py, frames.iter().map(|t| t.rotation)),
+        )?;
+        d.set_item(intern!(py, "positions"), positions_array(py, &frames))?;
+        bodies.append(d)?;
+    }
+    out.set_item(intern!(py, "solutions"), bodies)?;
+    let torso = PyDict::new(py);
+    torso.set_item(intern!(py, "mode"), response.torso.torso.name())?;
+    torso.set_item(intern!(py, "residual_px"), response.torso.residual_px)?;
+    torso.set_item(intern!(py, "note"), response.torso.note.as_deref())?;
+    out.set_item(intern!(py, "torso"), torso)?;
+    Ok(out)
+}
+
 /// Orients the actor, poses every target's limb and ranks the full-body solutions.
 ///
 /// Marks are `(joint_index, x, y)` in image pixels; targets are
@@ -169,176 +350,73 @@ pub(crate) fn solve<'py>(
     request: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     guard("solve", || {
-        let SolveArgs {
-            image_size,
-            orient,
-            targets,
-            camera,
-            focal_px,
-            principal_px,
-            solutions,
-            method,
-            rank_by,
-            torso,
-            max_iterations,
-            tolerance,
-            view,
-            proportions,
-        } = SolveArgs::from_kwargs(request)?;
-        let proportions = named(
-            "proportions",
-            "proportions",
-            &proportions,
-            &core::Proportions::ALL,
-            core::Proportions::name,
-        )?;
-        let camera = match (camera.as_str(), focal_px) {
-            ("weak-perspective", _) => core::CameraModel::WeakPerspective,
-            ("perspective", Some(focal_px)) => core::CameraModel::Perspective { focal_px },
-            ("perspective", None) => {
-                return Err(input_error(
-                    "camera.focal_px",
-                    "a perspective camera needs focal_px".into(),
-                ))
-            }
-            (other, _) => {
-                return Err(input_error(
-                    "camera.model",
-                    format!(
-                    "unknown camera model '{other}'; expected 'weak-perspective' or 'perspective'"
-                ),
-                ))
-            }
-        };
-        let method = method_named(&method)?;
-        let rank_by = named(
-            "rank_by",
-            "ranking",
-            &rank_by,
-            &core::RankBy::ALL,
-            core::RankBy::name,
-        )?;
-        let torso = named(
-            "torso",
-            "torso mode",
-            &torso,
-            &core::Torso::ALL,
-            core::Torso::name,
-        )?;
-        if !(tolerance.is_finite() && tolerance > 0.0) {
-            return Err(input_error(
-                "tolerance",
-                format!("must be a positive number, got {tolerance}"),
-            ));
-        }
-        let request = core::Request {
-            principal: principal_px.map(|(x, y)| Vector2::new(x, y)),
-            solutions,
-            method,
-            proportions,
-            rank_by,
-            torso,
-            solver: core::SolverOptions {
-                max_iterations,
-                tolerance,
-                ..Default::default()
-            },
-            ..core::Request::new(
-                [image_size.0, image_size.1],
-                camera,
-                orient.into_iter().map(mark).collect(),
-                targets
-                    .into_iter()
-                    .map(|(joint, x, y, via, pole)| core::Target {
-                        joint,
-                        pixel: Vector2::new(x, y),
-                        via: via.into_iter().map(mark).collect(),
-                        pole: pole.map(|(x, y)| Vector2::new(x, y)),
-                    })
-                    .collect(),
-            )
-        };
+        let (request, view) = core_request(request)?;
         let response = py
             .allow_threads(|| core::solve_in_view(&skeleton.inner, &request, view))
             .map_err(PyCoreError)?;
-        // The poses are of the skeleton with the response's bone factors.
-        let scaled;
-        let skeleton = if response.bone_scales.iter().all(|&f| f == 1.0) {
-            &skeleton.inner
-        } else {
-            scaled = skeleton.inner.with_bone_scales(&response.bone_scales);
-            &scaled
-        };
-        let choice = match response.choice {
-            core::ViewChoice::FitsBest => "fits-best",
-            core::ViewChoice::LimbsFitBetter => "limbs-fit-better",
-            core::ViewChoice::LessWork => "less-work",
-            core::ViewChoice::MoreUpright => "more-upright",
-            core::ViewChoice::Requested => "requested",
-        };
+        response_dict(py, skeleton, &response)
+    })
+}
 
-        let out = PyDict::new(py);
-        out.set_item(
-            intern!(py, "orientation"),
-            orientation(py, &response.orientation)?,
-        )?;
-        let alternatives = PyList::empty(py);
-        for o in &response.alternatives {
-            alternatives.append(orientation(py, o)?)?;
-        }
-        out.set_item(intern!(py, "alternatives"), alternatives)?;
-        out.set_item(intern!(py, "choice"), choice)?;
-        out.set_item(
-            intern!(py, "bone_scales"),
-            PyArray1::from_slice(py, &response.bone_scales),
-        )?;
-        let limbs = PyList::empty(py);
-        for l in &response.limbs {
-            let d = PyDict::new(py);
-            d.set_item(intern!(py, "target"), l.target)?;
-            d.set_item(intern!(py, "chain"), l.chain.joints.clone())?;
-            let sols = PyList::empty(py);
-            for s in &l.solutions {
-                sols.append(limb_solution(py, s)?)?;
-            }
-            d.set_item(intern!(py, "solutions"), sols)?;
-            limbs.append(d)?;
-        }
-        out.set_item(intern!(py, "limbs"), limbs)?;
-        let bodies = PyList::empty(py);
-        for b in &response.solutions {
-            let frames = skeleton.forward(&b.pose);
-            let d = PyDict::new(py);
-            d.set_item(intern!(py, "limbs"), b.limbs.clone())?;
-            d.set_item(intern!(py, "work_j"), b.work.work_j)?;
-            d.set_item(intern!(py, "net_potential_j"), b.work.net_potential_j)?;
-            let terms = PyDict::new(py);
-            terms.set_item(intern!(py, "balance_j"), b.plausibility.balance_j)?;
-            terms.set_item(intern!(py, "intersection_j"), b.plausibility.intersection_j)?;
-            terms.set_item(intern!(py, "comfort_j"), b.plausibility.comfort_j)?;
-            terms.set_item(intern!(py, "prior_j"), b.plausibility.prior_j)?;
-            d.set_item(intern!(py, "plausibility"), terms)?;
-            d.set_item(intern!(py, "error_px"), b.error_px)?;
-            d.set_item(intern!(py, "converged"), b.converged)?;
-            d.set_item(intern!(py, "iterations"), b.iterations)?;
-            d.set_item(intern!(py, "time_us"), b.time_us)?;
-            d.set_item(
-                intern!(py, "local_rotations"),
-                rotations_array(py, b.pose.local_rotations.iter().copied()),
-            )?;
-            d.set_item(
-                intern!(py, "world_rotations"),
-                rotations_array(py, frames.iter().map(|t| t.rotation)),
-            )?;
-            d.set_item(intern!(py, "positions"), positions_array(py, &frames))?;
-            bodies.append(d)?;
-        }
-        out.set_item(intern!(py, "solutions"), bodies)?;
-        let torso = PyDict::new(py);
-        torso.set_item(intern!(py, "mode"), response.torso.torso.name())?;
-        torso.set_item(intern!(py, "residual_px"), response.torso.residual_px)?;
-        torso.set_item(intern!(py, "note"), response.torso.note.as_deref())?;
-        out.set_item(intern!(py, "torso"), torso)?;
-        Ok(out)
+/// Many requests, each a dict of [`solve`]'s keywords (`view` left out), each answered in
+/// the views `0..views` (`core::solve_views`; fewer where its marks give fewer), on
+/// `workers` threads with the GIL released. A request's error is raised as [`solve`]
+/// raises it, the first in order.
+#[pyfunction]
+#[pyo3(signature = (skeleton, requests, *, views = 1, workers = 1))]
+pub(crate) fn solve_frames<'py>(
+    py: Python<'py>,
+    skeleton: &PySkeleton,
+    requests: Vec<Bound<'py, PyDict>>,
+    views: usize,
+    workers: usize,
+) -> PyResult<Vec<Vec<Bound<'py, PyDict>>>> {
+    guard("solve_frames", || {
+        let requests = requests
+            .iter()
+            .map(|r| core_request(Some(r)).map(|(request, _)| request))
+            .collect::<PyResult<Vec<_>>>()?;
+        let workers = workers.clamp(1, requests.len().max(1));
+        let inner = &skeleton.inner;
+        let answers: Vec<Result<Vec<core::Response>, core::Error>> = py.allow_threads(|| {
+            // Frame k goes to worker k % workers: neighbouring frames cost alike.
+            let mut answers: Vec<Option<Result<Vec<core::Response>, core::Error>>> =
+                (0..requests.len()).map(|_| None).collect();
+            std::thread::scope(|scope| {
+                let handles: Vec<_> = (0..workers)
+                    .map(|w| {
+                        let requests = &requests;
+                        scope.spawn(move || {
+                            (w..requests.len())
+                                .step_by(workers)
+                                .map(|k| (k, core::solve_views(inner, &requests[k], views)))
+                                .collect::<Vec<_>>()
+                        })
+                    })
+                    .collect();
+                for handle in handles {
+                    let done = handle
+                        .join()
+                        .unwrap_or_else(|p| std::panic::resume_unwind(p));
+                    for (k, answer) in done {
+                        answers[k] = Some(answer);
+                    }
+                }
+            });
+            answers
+                .into_iter()
+                .map(|a| a.expect("every frame is solved"))
+                .collect()
+        });
+        answers
+            .into_iter()
+            .map(|answer| {
+                let responses = answer.map_err(PyCoreError)?;
+                responses
+                    .iter()
+                    .map(|r| response_dict(py, skeleton, r))
+                    .collect()
+            })
+            .collect()
     })
 }

@@ -61,17 +61,23 @@ def one_euro(x: npt.ArrayLike, rate_hz: float, settings: OneEuro) -> FloatArray:
 
 def _one_way(x: FloatArray, rate_hz: float, settings: OneEuro) -> FloatArray:
     out = np.empty_like(x)
-    a_d = _alpha(settings.d_cutoff, rate_hz)
+    a_d = float(_alpha(settings.d_cutoff, rate_hz))
+    two_pi = 2.0 * math.pi  # _alpha spelled out, to spare a call per frame
     prev = x[0].copy()
     dx = np.zeros_like(prev)
     out[0] = prev
+    gaps = bool(np.isnan(x).any())
     for t in range(1, len(x)):
         cur = x[t]
-        restart = np.isnan(prev) & ~np.isnan(cur)
         raw_dx = (cur - prev) * rate_hz
-        dx = np.where(restart, 0.0, dx + a_d * (raw_dx - dx))
-        a = _alpha(settings.min_cutoff + settings.beta * np.abs(dx), rate_hz)
-        prev = np.where(restart, cur, prev + a * (cur - prev))
+        dx = dx + a_d * (raw_dx - dx)
+        a = 1.0 / (1.0 + (1.0 / (two_pi * (settings.min_cutoff + settings.beta * np.abs(dx)))) * rate_hz)
+        step = prev + a * (cur - prev)
+        if gaps:
+            restart = np.isnan(prev) & ~np.isnan(cur)
+            dx = np.where(restart, 0.0, dx)
+            step = np.where(restart, cur, step)
+        prev = step
         out[t] = prev
     return out
 

@@ -1,7 +1,8 @@
-"""A posed sequence written out: ``animation.bvh``, ``animation.glb``, ``result.jsonl``,
-``report.md`` with its plots, where imageio-ffmpeg is installed ``overlay.mp4`` and, from
-a video or a folder of frames, the detected ``marks.jsonl``, as one set
-(``atomic_folder``: a reader sees the old set or the new one, whole).
+"""A posed sequence written out: of ``animation.bvh``, ``animation.glb``, ``result.jsonl``,
+``report.md`` with its plots and, where imageio-ffmpeg is installed, ``overlay.mp4``
+those asked for (``OUTPUTS``; all but the overlay by default) and, from a video or a
+folder of frames, the detected ``marks.jsonl``, as one set (``atomic_folder``: a reader
+sees the old set or the new one, whole; files of an old set that the new one lacks go).
 
 The BVH is in the rig's own hierarchy and channel layout when the actor came from a BVH
 file (as ``rigs.export.export_bvh`` writes one frame), otherwise the default actor's
@@ -14,6 +15,7 @@ target's limb solution, its rank) say which alternative was chosen.
 
 from __future__ import annotations
 
+import math
 import warnings
 from collections.abc import Callable, Iterable
 from pathlib import Path
@@ -31,18 +33,47 @@ from ..rigs.export import _BVH_CM, Posed, _default_tips, bvh_of_actor
 from ..rigs.gltf import export_glb_clip
 from .temporal import FloatArray, FrameResult, SequenceResult
 
-__all__ = ["OUTPUT_NAMES", "animation_bvh", "animation_glb", "frame_json", "report_md", "write_sequence"]
+__all__ = [
+    "DEFAULT_OUTPUTS",
+    "OUTPUTS",
+    "OUTPUT_NAMES",
+    "animation_bvh",
+    "animation_glb",
+    "frame_json",
+    "parse_outputs",
+    "report_md",
+    "write_sequence",
+]
 
 PLOTS = ("residual.png", "alternatives.png", "angles.png")
-OUTPUT_NAMES = (
-    "animation.bvh",
-    "animation.glb",
-    "result.jsonl",
-    "report.md",
-    "overlay.mp4",
-    "marks.jsonl",
-    *PLOTS,
-)
+OUTPUTS = {
+    "bvh": ("animation.bvh",),
+    "glb": ("animation.glb",),
+    "jsonl": ("result.jsonl",),
+    "report": ("report.md", *PLOTS),
+    "overlay": ("overlay.mp4",),
+}
+"""What ``sketchpose video --outputs`` names, and the files each writes."""
+DEFAULT_OUTPUTS = ("bvh", "glb", "jsonl", "report")
+"""The overlay video is asked for: it costs more than the posing (docs/performance.md)."""
+OUTPUT_NAMES = (*(name for names in OUTPUTS.values() for name in names), "marks.jsonl")
+
+
+def parse_outputs(text: str) -> tuple[str, ...]:
+    """``--outputs``: comma-separated names of ``OUTPUTS``, or ``all``; ``InputError``
+    naming ``--outputs`` for another."""
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    if names == ["all"]:
+        return tuple(OUTPUTS)
+    for n in names:
+        if n not in OUTPUTS:
+            raise InputError(
+                "--outputs",
+                f"unknown output {n!r}; expected all or some of {', '.join(OUTPUTS)}, comma-separated",
+            )
+    if not names:
+        raise InputError("--outputs", f"names no output; expected all or some of {', '.join(OUTPUTS)}")
+    return tuple(n for n in OUTPUTS if n in names)
 
 
 def _rig_tracks(seq: SequenceResult) -> tuple[Bvh, FloatArray, FloatArray]:
@@ -278,13 +309,12 @@ def _overlay(seq: SequenceResult, path: Path, backgrounds: Backgrounds | None = 
             for a, b in bones:
                 draw.line([tuple(px[a]), tuple(px[b])], fill=(40, 90, 200), width=3)
             colour = (160, 160, 160) if f.interpolated else (220, 60, 40)
-            for m in f.request.orient:
-                x, y = m.xy[0] * sx, m.xy[1] * sy
-                draw.rectangle((x - 3, y - 3, x + 3, y + 3), outline=colour, width=2)
-            for tgt in f.request.targets:
-                for m in (tgt, *tgt.via):
-                    x, y = m.xy[0] * sx, m.xy[1] * sy
-                    draw.ellipse((x - 4, y - 4, x + 4, y + 4), outline=colour, width=2)
+            for key, (x, y) in zip(seq.mark_keys, seq.marks[f.frame] * (sx, sy), strict=True):
+                if math.isnan(x):
+                    continue
+                r = 3 if key[0] == "orient" else 4  # torso marks square, limb marks round
+                shape = draw.rectangle if key[0] == "orient" else draw.ellipse
+                shape((x - r, y - r, x + r, y + r), outline=colour, width=2)
             label = f"frame {f.frame}{' (interpolated)' if f.interpolated else ''}"
             draw.text((6, 6), label, fill=(0, 0, 0), stroke_width=2, stroke_fill=(255, 255, 255))
             writer.send(np.asarray(img, dtype=np.uint8).tobytes())
@@ -304,39 +334,43 @@ def write_sequence(
     source: str,
     seconds: float | None = None,
     *,
-    overlay: bool = True,
+    outputs: tuple[str, ...] = DEFAULT_OUTPUTS,
     marks: bytes | None = None,
     backgrounds: Backgrounds | None = None,
 ) -> tuple[list[Path], list[str]]:
-    """Writes the set into ``out`` in one step; returns the paths and notes (what was not
-    written, and why). ``marks`` is written as ``marks.jsonl`` (the marks the sequence was
-    posed from); ``backgrounds`` are the frames the overlay draws on."""
+    """Writes the set of ``outputs`` (names of ``OUTPUTS``) into ``out`` in one step;
+    returns the paths and notes (what was not written, and why). ``marks`` is written as
+    ``marks.jsonl`` (the marks the sequence was posed from); ``backgrounds`` are the
+    frames the overlay draws on."""
     if out.exists() and not out.is_dir():
         raise InputError("output", f"{out} is a file, not a folder")
     for name in OUTPUT_NAMES:  # never swap away, nor over, a folder that the user made
         if (out / name).is_dir() and not (out / name).is_symlink():
             raise InputError("output", f"{out / name} is a folder, not a file; remove it or choose another")
     notes: list[str] = []
-    names = ["animation.bvh", "animation.glb", "result.jsonl", "report.md", *PLOTS]
-    if marks is not None:
-        names.append("marks.jsonl")
-    if overlay:
+    if "overlay" in outputs:
         try:
             import imageio_ffmpeg  # noqa: F401
         except ImportError:
             notes.append("overlay.mp4 not written: it needs imageio-ffmpeg (pip install 'sketchpose[video]')")
-            overlay = False
+            outputs = tuple(o for o in outputs if o != "overlay")
+    names = [name for o in outputs for name in OUTPUTS[o]]
+    if marks is not None:
+        names.append("marks.jsonl")
     with atomic_folder(out, _owns) as scratch:
-        (scratch / "animation.bvh").write_text(animation_bvh(seq), encoding="utf-8")
-        (scratch / "animation.glb").write_bytes(animation_glb(seq))
-        with open(scratch / "result.jsonl", "wb") as fh:
-            for f in seq.frames:
-                fh.write(orjson.dumps(frame_json(seq, f)) + b"\n")
-        (scratch / "report.md").write_text(report_md(seq, source, seconds), encoding="utf-8")
-        _plots(seq, scratch)
+        if "bvh" in outputs:
+            (scratch / "animation.bvh").write_text(animation_bvh(seq), encoding="utf-8")
+        if "glb" in outputs:
+            (scratch / "animation.glb").write_bytes(animation_glb(seq))
+        if "jsonl" in outputs:
+            with open(scratch / "result.jsonl", "wb") as fh:
+                for f in seq.frames:
+                    fh.write(orjson.dumps(frame_json(seq, f)) + b"\n")
+        if "report" in outputs:
+            (scratch / "report.md").write_text(report_md(seq, source, seconds), encoding="utf-8")
+            _plots(seq, scratch)
         if marks is not None:
             (scratch / "marks.jsonl").write_bytes(marks)
-        if overlay:
+        if "overlay" in outputs:
             _overlay(seq, scratch / "overlay.mp4", backgrounds)
-            names.append("overlay.mp4")
     return [out / name for name in names], notes

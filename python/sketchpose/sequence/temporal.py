@@ -3,8 +3,9 @@
 1. The marks are smoothed over time (One-Euro, ``SequenceOptions.marks``).
 2. Every frame is solved on its own in each view the marks allow (the chosen orientation
    and its depth mirror, ``views``), each giving its ranked full-body solutions. The core
-   takes no start pose, so there is no warm start: the frames are independent and are
-   solved in a thread pool (the core releases the GIL).
+   takes no start pose, so there is no warm start: the frames are independent, and are
+   solved in chunks by the core on ``workers`` threads without the GIL, each frame's
+   orientation found once for both views (``api.pose_frames``).
 3. One candidate per frame is chosen over the whole sequence by dynamic programming
    (``viterbi``), minimising, for each frame, ``Weights`` (see ``docs/algorithms.md``):
    ``fit * (orientation residual + solution error, px) + work * work_j + rank * (rank - 1)
@@ -20,10 +21,10 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -32,9 +33,9 @@ import numpy.typing as npt
 
 from .. import _native
 from ..actor import Actor
-from ..api import pose
+from ..api import pose_frames
 from ..errors import InputError
-from ..request import Mark, PoseRequest
+from ..request import PoseRequest
 from ..result import Limb, LimbSolution, PoseResult, Solution
 from .filters import OneEuro, one_euro, smooth_quaternions
 from .marks import Key, MarkedFrames, marks_of
@@ -88,14 +89,14 @@ class SequenceOptions:
     smoothed), the baseline the temporal solve is measured against"""
     depth_m: float = 4.0
     """weak perspective: the camera's distance at the median scale"""
-    workers: int = 1
-    """solver threads; 1 solves in the calling thread, which measured faster than 2 on
-    two cores (the Python around each solve holds the GIL; docs/performance.md)"""
+    workers: int = 2
+    """solver threads (the core runs a chunk of frames without the GIL)"""
 
 
 @dataclass(slots=True)
 class FrameResult:
-    """A frame's outcome: ``result`` is the solve in the chosen ``view``, ``limbs`` each
+    """A frame's outcome: ``request`` the frame's marks as given (or interpolated),
+    ``result`` the solve of its smoothed marks in the chosen ``view``, ``limbs`` each
     target's chosen limb solution (rank, from 1) in it and ``scores`` the full-body
     solution's that they make; ``local_rotations`` (the root's in the world),
     ``world_rotations`` and ``positions`` are the final, smoothed pose."""
@@ -122,50 +123,66 @@ class SequenceResult:
     raw_local_rotations: FloatArray
     """(frames, joints, 4): the chosen poses' rotations before smoothing (the root's in
     the world)"""
+    mark_keys: list[Key]
+    marks: FloatArray
+    """(frames, len(mark_keys), 2): the marks posed (smoothed), NaN where a frame has none"""
 
 
-def _smoothed_requests(marked: MarkedFrames, options: SequenceOptions) -> list[PoseRequest]:
-    """The frames' requests with each mark One-Euro filtered over the frames that have it."""
-    if not options.temporal or options.marks.passes or len(marked) < 2:
-        return list(marked.requests)
+def _smoothed_marks(
+    marked: MarkedFrames, options: SequenceOptions
+) -> tuple[list[Key], FloatArray, list[list[tuple[float, float]]]]:
+    """Every mark's place over the frames, each One-Euro filtered over the frames that
+    have it: the marks' keys, their pixels ``(frames, keys, 2)`` (NaN where a frame has
+    none) and each frame's pixels in its request's order (``api.native_request``)."""
     per_frame = [marks_of(r) for r in marked.requests]
     keys: dict[Key, int] = {}
     for marks in per_frame:
         for k in marks:
             keys.setdefault(k, len(keys))
     xy = np.full((len(per_frame), len(keys), 2), np.nan)
+    layouts: dict[tuple[Key, ...], list[int]] = {}  # frames by their marks' keys, in order
     for t, marks in enumerate(per_frame):
-        for k, v in marks.items():
-            xy[t, keys[k]] = v
-    smooth = one_euro(xy, options.fps, options.marks)
-    # The filter's output is a weighted mean of the frame's marks over time, each weight
-    # in [0, 1] summing to 1, so every mark stays inside the image that the marks were
-    # checked against: the requests are rebuilt without validating again.
-    out = []
-    for t, r in enumerate(marked.requests):
-        row = smooth[t]
+        layouts.setdefault(tuple(marks), []).append(t)
+    for layout, frames in layouts.items():
+        xy[np.ix_(frames, [keys[k] for k in layout])] = [list(per_frame[t].values()) for t in frames]
+    if options.temporal and not options.marks.passes and len(marked) >= 2:
+        # The filter's output is a weighted mean of the frame's marks over time, each
+        # weight in [0, 1] summing to 1, so every mark stays inside the image that the
+        # marks were checked against.
+        xy = one_euro(xy, options.fps, options.marks)
+    rows: list[list[tuple[float, float]]] = [[] for _ in per_frame]
+    for layout, frames in layouts.items():  # marks_of lists them in native_request's order
+        for t, row in zip(frames, xy[np.ix_(frames, [keys[k] for k in layout])].tolist(), strict=True):
+            rows[t] = row
+    return list(keys), xy, rows
 
-        def moved(m: Mark, key: Key, row: FloatArray = row) -> Mark:
-            x, y = row[keys[key]]
-            return m.model_copy(update={"xy": (float(x), float(y))})
 
-        orient = [moved(m, ("orient", m.joint)) for m in r.orient]
-        targets = [
-            moved(g, ("target", g.joint)).model_copy(
-                update={"via": [moved(v, ("via", g.joint, v.joint)) for v in g.via]}
+def _solve_frames(
+    actor: Actor,
+    requests: list[PoseRequest],
+    marks: list[list[tuple[float, float]]],
+    views: int,
+    options: SequenceOptions,
+    progress: Callable[[int, int], None],
+) -> list[list[PoseResult]]:
+    """Every frame solved in its first ``views`` views, in chunks (for the progress)."""
+    solved: list[list[PoseResult]] = []
+    chunk = 512
+    for lo in range(0, len(requests), chunk):
+        hi = min(lo + chunk, len(requests))
+        try:
+            solved.extend(
+                pose_frames(actor, requests[lo:hi], marks[lo:hi], views=views, workers=options.workers)
             )
-            for g in r.targets
-        ]
-        out.append(r.model_copy(update={"orient": orient, "targets": targets}))
-    return out
-
-
-def _solve_frame(actor: Actor, req: PoseRequest, views: int, frame: int) -> list[PoseResult]:
-    try:
-        first = pose(actor, req)
-        return [first, *(pose(actor, req, view=v) for v in range(1, min(views, 1 + len(first.alternatives))))]
-    except InputError as e:
-        raise InputError(f"line {frame + 1} (frame {frame}): {e.field}", e.problem) from None
+        except InputError:
+            for k in range(lo, hi):  # the frame that failed, named
+                try:
+                    pose_frames(actor, [requests[k]], [marks[k]], views=views)
+                except InputError as e:
+                    raise InputError(f"line {k + 1} (frame {k}): {e.field}", e.problem) from None
+            raise
+        progress(hi, len(requests))
+    return solved
 
 
 def _root_depth(root: FloatArray, results: list[PoseResult], options: SequenceOptions) -> FloatArray:
@@ -220,11 +237,25 @@ def _compose(result: PoseResult, picks: dict[str, int], limbs: _Limbs) -> FloatA
     return local
 
 
-def _shape(actor: Actor, result: PoseResult, local: FloatArray, joints: list[int]) -> FloatArray:
-    """Root-relative positions (cm) of ``joints`` in a pose of ``result``'s view."""
-    o = result.orientation
-    positions = actor.forward(local, o.rotation, o.translation)[0]
-    return np.asarray(100.0 * (positions[joints] - positions[0]), dtype=np.float64)
+def _shapes(actor: Actor, poses: list[tuple[PoseResult, FloatArray]], joints: list[int]) -> FloatArray:
+    """Root-relative positions (cm) of ``joints`` ``(poses, joints, 3)`` in each pose
+    (its result's view and local rotations)."""
+    if not poses:
+        return np.zeros((0, len(joints), 3))
+    local = np.array([p for _, p in poses], dtype=np.float64)
+    rotation = np.array([r.orientation.rotation for r, _ in poses], dtype=np.float64)
+    translation = np.array([r.orientation.translation for r, _ in poses], dtype=np.float64)
+    positions = actor.skeleton.forward_positions(local, rotation, translation)
+    return np.asarray(100.0 * (positions[:, joints] - positions[:, [0]]), dtype=np.float64)
+
+
+def _padded(rows: list[FloatArray], fill: float) -> FloatArray:
+    """Rows of differing lengths ``(n_t, ...)`` as one array ``(frames, max n_t, ...)``."""
+    k = max(len(r) for r in rows)
+    out = np.full((len(rows), k, *rows[0].shape[1:]), fill)
+    for t, r in enumerate(rows):
+        out[t, : len(r)] = r
+    return out
 
 
 FLIP_MIN_SIN = math.sin(math.radians(10.0))
@@ -233,25 +264,28 @@ evaluation's ``FLIP_MIN_DEG``)."""
 
 
 def _depth_signs(shape: FloatArray, points: list[int]) -> FloatArray:
-    """``(candidates, segments)``: +1 or -1 where a chain segment (between consecutive
-    ``points`` of ``shape``) points out of the image plane beyond ``FLIP_MIN_SIN``, else 0."""
-    seg = shape[:, points[1:]] - shape[:, points[:-1]]
+    """``(..., segments)``: +1 or -1 where a chain segment (between consecutive ``points``
+    of ``shape`` ``(..., joints, 3)``) points out of the image plane beyond
+    ``FLIP_MIN_SIN``, else 0."""
+    seg = shape[..., points[1:], :] - shape[..., points[:-1], :]
     length = np.linalg.norm(seg, axis=-1)
     dz = seg[..., 2]
     return np.where(np.abs(dz) > FLIP_MIN_SIN * np.maximum(length, 1e-12), np.sign(dz), 0.0)
 
 
-def _flips(w: Weights, a: FloatArray | None, b: FloatArray | None) -> FloatArray | float:
-    if a is None or b is None or w.flip == 0:
-        return 0.0
-    return np.asarray(w.flip * ((a[:, None] * b[None, :]) < 0).sum(axis=-1), dtype=np.float64)
+def _flips(w: Weights, signs: FloatArray) -> FloatArray:
+    """``(frames - 1, n, n)``: the flip cost between consecutive frames' candidates, of
+    their depth signs ``(frames, n, segments)``."""
+    if w.flip == 0:
+        return np.zeros((len(signs) - 1, signs.shape[1], signs.shape[1]))
+    flipped = (signs[:-1, :, None] * signs[1:, None, :]) < 0
+    return np.asarray(w.flip * flipped.sum(axis=-1), dtype=np.float64)
 
 
-def _motion(w: Weights, a: FloatArray | None, b: FloatArray | None) -> FloatArray:
-    """The change cost between every pair of two frames' candidates ``(n, joints, 3)``."""
-    if a is None or b is None:
-        return np.zeros((1 if a is None else len(a), 1 if b is None else len(b)))
-    d = np.linalg.norm(a[:, None] - b[None, :], axis=-1)
+def _motion(w: Weights, shapes: FloatArray) -> FloatArray:
+    """``(frames - 1, n, n)``: the change cost between consecutive frames' candidates, of
+    their shapes ``(frames, n, joints, 3)``."""
+    d = np.linalg.norm(shapes[:-1, :, None] - shapes[1:, None, :], axis=-1)
     return np.asarray(w.motion * d.sum(axis=-1), dtype=np.float64)
 
 
@@ -278,22 +312,26 @@ def _choose_views(
 ) -> tuple[list[int], float]:
     """The view of every frame: its fit and best full-body solution, and the torso's motion."""
     torso = limbs.torso([r for views in solved for r in views[:1]])
-    unary = [
-        np.array(
-            [
-                w.fit * r.orientation.residual_px
-                + w.view * (v > 0)
-                + min(_body_cost(w, s) for s in r.solutions)
-                for v, r in enumerate(views)
-            ]
-        )
-        for views in solved
-    ]
-    shapes = [
-        np.array([_shape(actor, r, np.asarray(r.solutions[0].local_rotations), torso) for r in views])
-        for views in solved
-    ]
-    return viterbi(unary, lambda t: _motion(w, shapes[t - 1], shapes[t]))
+    unary = _padded(
+        [
+            np.array(
+                [
+                    w.fit * r.orientation.residual_px
+                    + w.view * (v > 0)
+                    + min(_body_cost(w, s) for s in r.solutions)
+                    for v, r in enumerate(views)
+                ]
+            )
+            for views in solved
+        ],
+        math.inf,
+    )
+    flat = _shapes(
+        actor, [(r, np.asarray(r.solutions[0].local_rotations)) for views in solved for r in views], torso
+    )
+    counts = np.cumsum([0, *(len(views) for views in solved)])
+    shapes = _padded([flat[a:b] for a, b in itertools.pairwise(counts)], 0.0)
+    return viterbi(unary, _motion(w, shapes))
 
 
 def _choose_limbs(
@@ -301,41 +339,41 @@ def _choose_limbs(
 ) -> tuple[list[dict[str, int]], float]:
     """Every limb's solution in every frame, given the frames' views: the torso does not
     depend on the limbs' choices and the limbs not on each other's, so each limb's
-    sequence is a programme of its own."""
+    sequence is a programme of its own. A frame without the limb has one choice, costing
+    nothing, and no change cost to or from it."""
     targets = list(dict.fromkeys(limb.target for r in results for limb in r.limbs))
     picks: list[dict[str, int]] = [{} for _ in results]
     total = 0.0
     for target in targets:
+        found = [next((limb for limb in r.limbs if limb.target == target), None) for r in results]
+        some = next(limb for limb in found if limb is not None)
+        chain, moved = limbs.chain(some), limbs.moved(some)
         unary: list[FloatArray] = []
-        shapes: list[FloatArray | None] = []
-        signs: list[FloatArray | None] = []
-        for r in results:
-            limb = next((limb for limb in r.limbs if limb.target == target), None)
-            if limb is None:  # not marked in this frame: one choice, costing nothing
+        poses: list[tuple[PoseResult, FloatArray]] = []
+        counts = [0]
+        for r, limb in zip(results, found, strict=True):
+            if limb is None:
                 unary.append(np.zeros(1))
-                shapes.append(None)
-                signs.append(None)
+                counts.append(counts[-1])
                 continue
             unary.append(_limb_costs(w, limb, r.solutions[0].limbs[target] - 1))
-            local = np.array(r.solutions[0].local_rotations, dtype=np.float64)
-            chain, moved = limbs.chain(limb), limbs.moved(limb)
-            rows = []
+            base = np.asarray(r.solutions[0].local_rotations, dtype=np.float64)
             for s in limb.solutions:
+                local = base.copy()
                 local[chain] = s.local_rotations
-                rows.append(_shape(actor, r, local, moved))
-            shapes.append(np.array(rows))
-            points = [moved.index(j) for j in (*chain, actor.index(limb.target))]
-            signs.append(_depth_signs(shapes[-1], points))
-
-        def pairwise(
-            t: int, shapes: list[FloatArray | None] = shapes, signs: list[FloatArray | None] = signs
-        ) -> FloatArray:
-            return _motion(w, shapes[t - 1], shapes[t]) + _flips(w, signs[t - 1], signs[t])
-
-        path, cost = viterbi(unary, pairwise)
+                poses.append((r, local))
+            counts.append(counts[-1] + len(limb.solutions))
+        flat = _shapes(actor, poses, moved)
+        empty = np.zeros((1, len(moved), 3))
+        shapes = _padded([flat[a:b] if b > a else empty for a, b in itertools.pairwise(counts)], 0.0)
+        points = [moved.index(j) for j in (*chain, actor.index(target))]
+        present = np.array([limb is not None for limb in found])
+        both = (present[:-1] & present[1:])[:, None, None]
+        pairwise = np.where(both, _motion(w, shapes) + _flips(w, _depth_signs(shapes, points)), 0.0)
+        path, cost = viterbi(_padded(unary, math.inf), pairwise)
         total += cost
-        for t, (r, k) in enumerate(zip(results, path, strict=True)):
-            if any(limb.target == target for limb in r.limbs):
+        for t, (limb, k) in enumerate(zip(found, path, strict=True)):
+            if limb is not None:
                 picks[t][target] = k
     return picks, total
 
@@ -392,24 +430,13 @@ def solve_sequence(
         raise InputError("fps", f"must be a positive number, got {options.fps}")
     seconds: dict[str, float] = {}
     start = time.perf_counter()
-    requests = _smoothed_requests(marked, options)
+    requests = list(marked.requests)
+    keys, smoothed, marks = _smoothed_marks(marked, options)
     seconds["marks"] = time.perf_counter() - start
     views = options.views if options.temporal else 1
 
     start = time.perf_counter()
-    solved: list[list[PoseResult]] = []
-    chunk = 256
-    if options.workers <= 1:  # measured: faster than threads, whose GIL hand-offs cost more
-        for lo in range(0, len(requests), chunk):
-            hi = min(lo + chunk, len(requests))
-            solved.extend(_solve_frame(actor, requests[k], views, k) for k in range(lo, hi))
-            progress(hi, len(requests))
-    else:
-        with ThreadPoolExecutor(options.workers) as pool:
-            for lo in range(0, len(requests), chunk):
-                hi = min(lo + chunk, len(requests))
-                solved.extend(pool.map(lambda k: _solve_frame(actor, requests[k], views, k), range(lo, hi)))
-                progress(hi, len(requests))
+    solved = _solve_frames(actor, requests, marks, views, options, progress)
     seconds["solve"] = time.perf_counter() - start
 
     start = time.perf_counter()
@@ -463,7 +490,7 @@ def solve_sequence(
             )
         )
     seconds["smooth"] = time.perf_counter() - start
-    return SequenceResult(actor, options, frames, cost, seconds, raw)
+    return SequenceResult(actor, options, frames, cost, seconds, raw, keys, smoothed)
 
 
 def frame_by_frame(options: SequenceOptions) -> SequenceOptions:

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
-
 import numpy as np
 import numpy.typing as npt
 
@@ -12,31 +10,32 @@ __all__ = ["viterbi"]
 FloatArray = npt.NDArray[np.float64]
 
 
-def viterbi(
-    unary: Sequence[npt.ArrayLike], pairwise: Callable[[int], npt.ArrayLike]
-) -> tuple[list[int], float]:
-    """The choice per frame that minimises ``sum_t unary[t][c_t] + sum_t
-    pairwise(t)[c_{t-1}, c_t]``, and that total. ``unary[t]`` has one cost per choice of
-    frame ``t`` (their numbers may differ); ``pairwise(t)`` is the matrix of costs from
-    frame ``t - 1``'s choices (rows) to frame ``t``'s (columns), for ``t >= 1``. Ties go
-    to the lower index.
+def viterbi(unary: npt.ArrayLike, pairwise: npt.ArrayLike) -> tuple[list[int], float]:
+    """The choice per frame that minimises ``sum_t unary[t, c_t] + sum_t
+    pairwise[t - 1, c_{t-1}, c_t]``, and that total. ``unary`` is ``(frames, choices)``
+    (``inf`` for a choice a frame does not have, as frames may have fewer); ``pairwise``
+    ``(frames - 1, choices, choices)`` holds the costs from frame ``t - 1``'s choices (rows)
+    to frame ``t``'s (columns), finite everywhere. Ties go to the lower index.
 
-    >>> viterbi([[0.0, 1.0], [1.0, 0.0]], lambda t: [[0.0, 5.0], [5.0, 0.0]])
+    >>> viterbi([[0.0, 1.0], [1.0, 0.0]], [[[0.0, 5.0], [5.0, 0.0]]])
     ([0, 0], 1.0)
-    >>> viterbi([[0.0, 1.0], [1.0, 0.0]], lambda t: [[0.0, 0.5], [0.5, 0.0]])
+    >>> viterbi([[0.0, 1.0], [1.0, 0.0]], [[[0.0, 0.5], [0.5, 0.0]]])
     ([0, 1], 0.5)
     """
-    if not unary:
+    u = np.asarray(unary, dtype=np.float64)
+    if len(u) == 0:
         return [], 0.0
-    cost = np.asarray(unary[0], dtype=np.float64)
-    back: list[npt.NDArray[np.intp]] = []
-    for t in range(1, len(unary)):
-        total = cost[:, None] + np.asarray(pairwise(t), dtype=np.float64)
+    pair = np.asarray(pairwise, dtype=np.float64).reshape(len(u) - 1, u.shape[1], u.shape[1])
+    columns = np.arange(u.shape[1])
+    cost = u[0]
+    back = np.empty((len(u) - 1, u.shape[1]), dtype=np.intp)
+    for t in range(1, len(u)):
+        total = cost[:, None] + pair[t - 1]
         best = np.argmin(total, axis=0)
-        back.append(best)
-        cost = total[best, np.arange(total.shape[1])] + np.asarray(unary[t], dtype=np.float64)
+        back[t - 1] = best
+        cost = total[best, columns] + u[t]
     path = [int(np.argmin(cost))]
-    for b in reversed(back):
+    for b in back[::-1]:
         path.append(int(b[path[-1]]))
     path.reverse()
     return path, float(cost.min())

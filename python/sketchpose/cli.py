@@ -386,11 +386,14 @@ def _eval_sequence(args: argparse.Namespace, clips: list[Path]) -> None:
     out = Path(args.output)
     if out.exists() and not out.is_dir():
         _fail(f"output: {out} is a file, not a folder")
+    from .sequence import SequenceOptions
+
     rows = run_sequences(
         clips,
         frames,
         args.noise_px[0],
         args.seed,
+        SequenceOptions(depth_band_deg=args.depth_band_deg),
         progress=lambda line: print(line, file=sys.stderr, flush=True),
     )
     if not rows:
@@ -458,12 +461,15 @@ def _cmd_video(args: argparse.Namespace) -> None:
     began = time.perf_counter()
     path = Path(args.input)
     out = Path(args.output)
-    outputs = parse_outputs(args.outputs)
+    pictures = not (path.suffix.lower() == ".jsonl" and not path.is_dir())
+    # the overlay on the frames by default only where there are frames: on a marks file's
+    # white canvas it costs more than the posing
+    outputs = parse_outputs(args.outputs or ",".join((*VIDEO_OUTPUTS, *(("overlay",) if pictures else ()))))
     if args.fps is not None and not 0 < args.fps < float("inf"):
         _fail(f"--fps: must be a positive number of frames per second, got {args.fps:g}")
     marks_bytes: bytes | None = None
     frames: Frames | None = None
-    if path.suffix.lower() == ".jsonl" and not path.is_dir():
+    if not pictures:
         marked = read_marks(path, args.actor)
         count = len(marked)
         start, end = args.start, count if args.end is None else args.end
@@ -489,6 +495,8 @@ def _cmd_video(args: argparse.Namespace) -> None:
         temporal=not args.frame_by_frame,
         depth_m=args.depth_m,
         workers=args.workers,
+        depth_band_deg=args.depth_band_deg,
+        depth_flip=args.depth_flip,
     )
     with _progress("posing", len(marked), args.quiet) as bar:
         seq = solve_sequence(actor, marked, options, lambda done, total: bar.update(done - bar.n))
@@ -557,7 +565,14 @@ def _detect_frames(
 # (tests/python/test_sequence.py ties them to SequenceOptions and Weights).
 VIDEO_WEIGHTS = {"fit": 1.0, "work": 0.1, "rank": 5.0, "view": 5.0, "motion": 0.5, "flip": 20.0}
 VIDEO_FILTERS = {"marks": (2.0, 0.02), "rotations": (2.0, 0.5), "root": (2.0, 0.5)}
-VIDEO_DEFAULTS = {"fps": 30.0, "views": 2, "depth_m": 4.0, "workers": 2}
+VIDEO_DEFAULTS = {
+    "fps": 30.0,
+    "views": 2,
+    "depth_m": 4.0,
+    "workers": 2,
+    "depth_band_deg": 0.0,
+    "depth_flip": 3.0,
+}
 VIDEO_OUTPUTS = ("bvh", "glb", "jsonl", "report")  # fps: a marks file's, a folder's
 
 
@@ -620,11 +635,26 @@ def _add_video(sub: Any) -> None:
     )
     v.add_argument("--workers", type=int, default=d.workers, help="solver threads (default: %(default)s)")
     v.add_argument(
+        "--depth-band-deg",
+        type=float,
+        default=d.depth_band_deg,
+        help="depth-sign hold: a limb segment within this angle of the image plane may be mirrored in "
+        "depth so that its sign changes less often; 0: off; 30 is the tuned value, slow "
+        "(default: %(default)s)",
+    )
+    v.add_argument(
+        "--depth-flip",
+        type=float,
+        default=d.depth_flip,
+        help="depth-sign hold: cost of a sign change against a mirrored frame (default: %(default)s)",
+    )
+    v.add_argument(
         "--outputs",
-        default=",".join(VIDEO_OUTPUTS),
+        default=None,
         help="the files to write, comma-separated: bvh (animation.bvh), glb (animation.glb), jsonl "
         "(result.jsonl), report (report.md and its plots), overlay (overlay.mp4: the frames with the marks "
-        "and the skeleton; slow on long clips), or all (default: %(default)s)",
+        f"and the skeleton; slow on long clips), or all (default: {','.join(VIDEO_OUTPUTS)}, and overlay "
+        "from a video or a folder of frames)",
     )
     v.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     v.set_defaults(run=_cmd_video)
@@ -898,6 +928,12 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="consecutive frames posed frame by frame and temporally (sketchpose video): PA-MPJPE, "
         "acceleration error, flip rate between frames",
+    )
+    m.add_argument(
+        "--depth-band-deg",
+        type=float,
+        default=VIDEO_DEFAULTS["depth_band_deg"],
+        help="with --sequence: sketchpose video's --depth-band-deg (default: %(default)s)",
     )
     m.add_argument(
         "--noise-px", type=_list_of(float), default=[2.0], help="mark noise in px, e.g. 0,2,5 (default: 2)"

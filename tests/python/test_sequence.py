@@ -345,3 +345,95 @@ def test_a_bad_line_exits_2_with_one_line_and_writes_nothing(tmp_path: Path) -> 
     assert run.stderr.strip().count("\n") == 0
     assert "line 4 (frame 3): targets[0].xy" in run.stderr
     assert not (tmp_path / "out").exists()
+
+
+# --- the depth-sign hold ---------------------------------------------------------------
+
+
+def _arm_swung(actor: Actor, degrees: list[float]) -> np.ndarray:
+    """Poses ``(frames, joints, 4)`` of the default actor at rest, its straight left arm
+    (along +x) turned about the vertical by each frame's angle: forward or back of the
+    image plane (z) by that much."""
+    rest = np.array([j["rest_rotation"] for j in actor.joints], dtype=np.float64)
+    arm = actor.index("LeftArm")
+    out = np.tile(rest, (len(degrees), 1, 1))
+    for t, deg in enumerate(degrees):
+        # the shoulder's parent is at rest, so a world turn is this local turn
+        world = Rotation.from_quat(actor.forward(rest)[1][actor.parents[arm]])
+        turn = Rotation.from_euler("y", deg, degrees=True)
+        out[t, arm] = (world.inv() * turn * world * Rotation.from_quat(rest[arm])).as_quat()
+    return out
+
+
+def _upper_arm_depth(actor: Actor, local: np.ndarray) -> np.ndarray:
+    p = np.array([actor.forward(q)[0] for q in local])
+    return p[:, actor.index("LeftForeArm"), 2] - p[:, actor.index("LeftArm"), 2]
+
+
+def test_a_segment_near_the_picture_keeps_its_depth_sign_and_its_marks() -> None:
+    from sketchpose.sequence.depth import hold_depth_signs
+
+    actor = Actor.default()
+    chain = [actor.index(j) for j in ("LeftArm", "LeftForeArm")]  # the upper arm alone
+    # 6 degrees off the picture on one side, on the other in frames 3 and 4 (what two
+    # pixels of noise can do to an arm near the image plane); in frame 8, 50 degrees on the
+    # other side, beyond the 30-degree band: a pose the marks say, which stays. By hand,
+    # each mirror of 6 degrees costs sin 6 / sin 30 = 0.21 and a sign change 3: the seven
+    # frames on the first side all turn to frame 8's (1.46), cheaper than any change
+    degrees = [-6.0, -6.0, -6.0, 6.0, 6.0, -6.0, -6.0, -6.0, 50.0, -6.0]
+    local = _arm_swung(actor, degrees)
+    before = _upper_arm_depth(actor, local)
+    held, mirrored = hold_depth_signs(actor, local, np.zeros((len(local), 3)), [chain], 30.0, 3.0)
+    after = _upper_arm_depth(actor, held)
+    flips = lambda dz: int((np.sign(dz[1:]) != np.sign(dz[:-1])).sum())  # noqa: E731
+    assert flips(before) == 4 and mirrored == 7
+    assert flips(after) == 0 and np.sign(after[0]) == np.sign(before[8])
+    np.testing.assert_allclose(np.abs(after), np.abs(before), atol=1e-6)  # mirrored, not moved
+    for t in range(len(local)):
+        p, q = actor.forward(local[t])[0][chain], actor.forward(held[t])[0][chain]
+        assert np.abs(p[:, :2] - q[:, :2]).max() < 0.01  # the picture: every mark where it was
+        if t in (3, 4, 8):
+            np.testing.assert_array_equal(held[t], local[t])
+
+
+def test_the_depth_sign_hold_is_off_by_default_and_leaves_clear_segments() -> None:
+    from sketchpose.sequence.depth import hold_depth_signs
+
+    actor = Actor.default()
+    chain = [actor.index(j) for j in ("LeftArm", "LeftForeArm", "LeftHand")]
+    local = _arm_swung(actor, [-40.0, 40.0, -40.0, 40.0])  # beyond the band: the marks' word
+    assert SequenceOptions().depth_band_deg == 0
+    held, mirrored = hold_depth_signs(actor, local, np.zeros((4, 3)), [chain], 30.0, 3.0)
+    assert mirrored == 0 and np.array_equal(held, local)
+
+
+def test_video_writes_the_outputs_asked_for_and_drops_an_old_sets_others(tmp_path: Path) -> None:
+    clip = clip_marks(CLIP, 4)
+    marks = write_marks([default_marks(line) for line in clip.lines], tmp_path / "marks.jsonl")
+    assert _cli("video", str(marks), "-o", "out", "-q", cwd=tmp_path).returncode == 0
+    default = {"animation.bvh", "animation.glb", "result.jsonl", "report.md"}
+    plots = {"residual.png", "alternatives.png", "angles.png"}
+    assert {p.name for p in (tmp_path / "out").iterdir()} == default | plots  # no overlay.mp4
+    run = _cli("video", str(marks), "-o", "out", "-q", "--outputs", "bvh", cwd=tmp_path)
+    assert run.returncode == 0, run.stderr
+    assert {p.name for p in (tmp_path / "out").iterdir()} == {"animation.bvh"}
+    bad = _cli("video", str(marks), "-o", "out", "--outputs", "bvh,gif", cwd=tmp_path)
+    assert bad.returncode == 2 and bad.stderr.strip().splitlines()[-1].startswith(
+        "sketchpose: error: --outputs: unknown output"
+    )
+    assert {p.name for p in (tmp_path / "out").iterdir()} == {"animation.bvh"}
+
+
+def test_frames_solved_together_are_each_frame_solved_alone() -> None:
+    from sketchpose.api import pose_frames
+
+    clip = clip_marks(CLIP, 5)
+    marked = parse_marks([json.dumps(line) for line in clip.lines])
+    together = pose_frames(clip.actor, marked.requests, views=2, workers=2)
+    for req, views in zip(marked.requests, together, strict=True):
+        assert len(views) == min(2, 1 + len(views[0].alternatives))
+        for v, got in enumerate(views):
+            alone = pose(clip.actor, req, view=v)
+            assert got.orientation.residual_px == alone.orientation.residual_px
+            for a, b in zip(got.solutions, alone.solutions, strict=True):
+                np.testing.assert_array_equal(a.local_rotations, b.local_rotations)

@@ -367,6 +367,9 @@ fn in_view(
 /// ```
 pub const RIGID_RETRY_PX: f64 = 5.0;
 
+/// A hypothesis's start pose and its limbs' first solves from it.
+type Started = (TorsoStart, Vec<LimbSolution>);
+
 /// A request checked, its orientation hypotheses (the chosen one first, with why) and
 /// the limbs' first solves from each hypothesis that the choice scored.
 struct Oriented {
@@ -374,7 +377,7 @@ struct Oriented {
     candidates: Vec<Orientation>,
     choice: ViewChoice,
     /// Per candidate, its start and first solves where the choice scored it.
-    started: Vec<Option<(TorsoStart, Vec<LimbSolution>)>>,
+    started: Vec<Option<Started>>,
 }
 
 /// Checks `request` and finds and chooses among its orientations, the request's torso as
@@ -400,7 +403,7 @@ fn oriented(skeleton: &Skeleton, request: &Request) -> Result<Oriented, Error> {
     let mut candidates = orient(&model, &pixels, request.camera, principal, &orient_options)?;
 
     let (chosen, choice, scored) = choose_orientation(skeleton, request, &limbs, &candidates);
-    let mut started: Vec<Option<(TorsoStart, Vec<LimbSolution>)>> = vec![None; candidates.len()];
+    let mut started: Vec<Option<Started>> = vec![None; candidates.len()];
     for (i, s) in scored {
         started[i] = Some(s);
     }
@@ -683,11 +686,7 @@ fn choose_orientation(
     request: &Request,
     limbs: &[LimbTask],
     candidates: &[Orientation],
-) -> (
-    usize,
-    ViewChoice,
-    Vec<(usize, (TorsoStart, Vec<LimbSolution>))>,
-) {
+) -> (usize, ViewChoice, Vec<(usize, Started)>) {
     let best_rms = candidates[0].residual_px;
     let n = request.orient.len() as f64;
     let score = |o: &Orientation| {

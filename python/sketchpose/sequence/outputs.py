@@ -1,6 +1,6 @@
 """A posed sequence written out: of ``animation.bvh``, ``animation.glb``, ``result.jsonl``,
 ``report.md`` with its plots and, where imageio-ffmpeg is installed, ``overlay.mp4``
-those asked for (``OUTPUTS``; all but the overlay by default) and, from a video or a
+those asked for (``OUTPUTS``) and, from a video or a
 folder of frames, the detected ``marks.jsonl``, as one set (``atomic_folder``: a reader
 sees the old set or the new one, whole; files of an old set that the new one lacks go).
 
@@ -55,7 +55,9 @@ OUTPUTS = {
 }
 """What ``sketchpose video --outputs`` names, and the files each writes."""
 DEFAULT_OUTPUTS = ("bvh", "glb", "jsonl", "report")
-"""The overlay video is asked for: it costs more than the posing (docs/performance.md)."""
+"""``write_sequence``'s default; ``sketchpose video`` adds the overlay from a video or a
+folder of frames only: on a marks file's white canvas it costs more than the posing
+(docs/performance.md)."""
 OUTPUT_NAMES = (*(name for names in OUTPUTS.values() for name in names), "marks.jsonl")
 
 

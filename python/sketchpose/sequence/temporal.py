@@ -37,6 +37,7 @@ from ..api import pose_frames
 from ..errors import InputError
 from ..request import PoseRequest
 from ..result import Limb, LimbSolution, PoseResult, Solution
+from .depth import hold_depth_signs
 from .filters import OneEuro, one_euro, smooth_quaternions
 from .marks import Key, MarkedFrames, marks_of
 from .viterbi import viterbi
@@ -87,6 +88,14 @@ class SequenceOptions:
     temporal: bool = True
     """False: frame by frame (each frame's first solution in the core's view, nothing
     smoothed), the baseline the temporal solve is measured against"""
+    depth_band_deg: float = 0.0
+    """depth-sign hold (``depth.py``): a limb segment within this angle of the image plane
+    may be mirrored in depth so that its sign changes less often; 0: off. 30 with
+    ``depth_flip`` 3 was chosen on ``TUNING_CLIPS`` (docs/performance.md); off by default,
+    as its least-squares mirrors cost about 20 ms a frame"""
+    depth_flip: float = 3.0
+    """the depth-sign hold's cost of a sign change, against a frame mirrored
+    (``|sin| / sin(depth_band_deg)``)"""
     depth_m: float = 4.0
     """weak perspective: the camera's distance at the median scale"""
     workers: int = 2
@@ -470,6 +479,13 @@ def solve_sequence(
             )
             inside[0] = False
             local[t, inside] = _native.project_limits(actor.skeleton, local[t])[inside]
+        chains = {
+            limb.target: [*limbs.chain(limb), actor.index(limb.target)] for r in results for limb in r.limbs
+        }
+        offset0 = np.asarray(actor.joints[0]["offset"], dtype=np.float64)
+        local, _ = hold_depth_signs(
+            actor, local, root - offset0, list(chains.values()), options.depth_band_deg, options.depth_flip
+        )
     offset = np.asarray(actor.joints[0]["offset"], dtype=np.float64)
     frames = []
     for t, (r, v, p) in enumerate(zip(results, views, picks, strict=True)):

@@ -6,32 +6,13 @@ mod support;
 
 use nalgebra::{Point3, UnitQuaternion, Vector2};
 use sketchpose_core::{solve, CameraModel, Error, Request, Response, Skeleton, Target};
-use support::{default_actor, demo_request};
+use support::{bent_limb, default_actor, demo_request};
 
 /// The demo's torso with one target, `end`, and no via mark: its demo mark drawn 80 % of
 /// the way from the limb root's orient mark, so that the actor reaches it with a bent limb.
 fn one_limb(s: &Skeleton, end: &str, pole: Option<Vector2<f64>>) -> Request {
-    let mut request = demo_request(s);
-    let joint = s.find(end).unwrap();
-    let mut target = request
-        .targets
-        .iter()
-        .find(|t| t.joint == joint)
-        .unwrap()
-        .clone();
-    let root = sketchpose_core::Chain::for_effector(s, joint, "t")
-        .unwrap()
-        .joints[0];
-    let at = request
-        .orient
-        .iter()
-        .find(|m| m.joint == root)
-        .unwrap()
-        .pixel;
-    target.pixel = at + (target.pixel - at) * 0.8;
-    target.via.clear();
-    target.pole = pole;
-    request.targets = vec![target];
+    let mut request = bent_limb(s, end);
+    request.targets[0].pole = pole;
     request
 }
 

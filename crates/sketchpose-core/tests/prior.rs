@@ -5,10 +5,9 @@ mod support;
 
 use nalgebra::{Point3, Vector3};
 use sketchpose_core::{
-    fits_as_well, solve, Chain, LimbPrior, PriorComponent, Request, Skeleton, LIMB_FEATURES,
-    PRIOR_J_PER_NAT,
+    fits_as_well, solve, LimbPrior, PriorComponent, Skeleton, LIMB_FEATURES, PRIOR_J_PER_NAT,
 };
-use support::{default_actor, demo_request, index, Rng};
+use support::{bent_limb, default_actor, index, Rng};
 
 /// An isotropic component with standard deviation `sigma` and log peak `log_peak`.
 fn isotropic(mean: [f64; LIMB_FEATURES], sigma: f64, log_peak: f64) -> PriorComponent {
@@ -111,30 +110,6 @@ fn a_prior_names_only_the_skeletons_joints() {
     let one = isotropic([0.0; LIMB_FEATURES], 1.0, 0.0);
     let beyond = LimbPrior::new([0, 1, s.len()], [3, 4, 5, 6], false, vec![one]).unwrap();
     assert!(s.with_priors(vec![beyond]).is_err());
-}
-
-/// The demo's torso marks and one target, `end`, without via marks, drawn 80 % of the
-/// way from the limb root's mark: a bent limb whose swivel and depth the marks leave free.
-fn bent_limb(s: &Skeleton, end: &str) -> Request {
-    let mut request = demo_request(s);
-    let joint = index(s, end);
-    let mut target = request
-        .targets
-        .iter()
-        .find(|t| t.joint == joint)
-        .unwrap()
-        .clone();
-    let root = Chain::for_effector(s, joint, "t").unwrap().joints[0];
-    let at = request
-        .orient
-        .iter()
-        .find(|m| m.joint == root)
-        .unwrap()
-        .pixel;
-    target.pixel = at + (target.pixel - at) * 0.8;
-    target.via.clear();
-    request.targets = vec![target];
-    request
 }
 
 /// A limb's prior centred on `mean`, narrow enough to outweigh any work.

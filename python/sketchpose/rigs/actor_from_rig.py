@@ -39,7 +39,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .. import _native
-from ..actors.default import DEFAULT_MASS_KG, DEFAULT_STATURE_M, default_joints
+from ..actors.default import DEFAULT_MASS_KG, DEFAULT_ROLES, DEFAULT_STATURE_M, default_joints
 from ..errors import InputError, RigError
 from .bvh import MAX_OFFSET
 from .rig import FloatArray, Rig
@@ -53,27 +53,7 @@ _TYPICAL_STATURE_M = 1.7
 _ADULT_LEG_SHARE = 0.56
 _CHILD_LEGS = (0.53, 1.2)  # a child's leg share at most, and the stature read then (m)
 
-_DEFAULT_BY_ROLE = {
-    "pelvis": "Hips",
-    "spine": "Spine",
-    "chest": "Spine1",
-    "neck": "Neck",
-    "head": "Head",
-    **{
-        f"{s}_{part}": f"{side}{name}"
-        for s, side in (("l", "Left"), ("r", "Right"))
-        for part, name in (
-            ("clavicle", "Shoulder"),
-            ("shoulder", "Arm"),
-            ("elbow", "ForeArm"),
-            ("wrist", "Hand"),
-            ("hip", "UpLeg"),
-            ("knee", "Leg"),
-            ("ankle", "Foot"),
-            ("toe", "ToeBase"),
-        )
-    },
-}
+_DEFAULT_BY_ROLE = {role: name for name, role in DEFAULT_ROLES.items()}
 _BODY_FIXED = {"pelvis", "spine", "chest", "neck", "head", "l_clavicle", "r_clavicle"}
 _BODY_IF_FEASIBLE = {"l_shoulder", "r_shoulder", "l_hip", "r_hip"}
 

@@ -182,3 +182,27 @@ pub fn demo_request(s: &Skeleton) -> Request {
             .collect(),
     )
 }
+
+/// The demo's torso marks and one target, `end`, without via marks, drawn 80 % of the
+/// way from the limb root's mark: a bent limb whose swivel and depth the marks leave free.
+pub fn bent_limb(s: &Skeleton, end: &str) -> Request {
+    let mut request = demo_request(s);
+    let joint = index(s, end);
+    let mut target = request
+        .targets
+        .iter()
+        .find(|t| t.joint == joint)
+        .unwrap()
+        .clone();
+    let root = Chain::for_effector(s, joint, "t").unwrap().joints[0];
+    let at = request
+        .orient
+        .iter()
+        .find(|m| m.joint == root)
+        .unwrap()
+        .pixel;
+    target.pixel = at + (target.pixel - at) * 0.8;
+    target.via.clear();
+    request.targets = vec![target];
+    request
+}

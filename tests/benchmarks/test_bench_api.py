@@ -22,5 +22,14 @@ def test_demo_request_native_call_only(benchmark, report_p95):
     ]
     orient = [(actor.index(m.joint), *m.xy) for m in req.orient]
     image = (float(req.image.width), float(req.image.height))
-    result = benchmark(_native.solve, actor.skeleton, image_size=image, orient=orient, targets=targets)
+    # The same problem as the API's: the demo request's drawn proportions (the keyword's
+    # default is the actor's), so that the difference is the Python around the call.
+    result = benchmark(
+        _native.solve,
+        actor.skeleton,
+        image_size=image,
+        orient=orient,
+        targets=targets,
+        proportions=req.proportions_used(),
+    )
     assert result["solutions"]

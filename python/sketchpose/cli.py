@@ -259,13 +259,18 @@ def _format_option(p: argparse.ArgumentParser) -> None:
     )
 
 
-def _rig_options(p: argparse.ArgumentParser) -> None:
+def _rig_options(p: argparse.ArgumentParser, list_units: bool = True) -> None:
+    # Help that lists the units imports the rig readers (and SciPy), as argparse reads the
+    # choices of any option whose help it formats: a command whose help must be quick
+    # (pose) leaves the check to the rig reader, which names the units.
     p.add_argument(
         "--unit",
-        choices=UNITS,
+        choices=UNITS if list_units else None,
         metavar="UNIT",  # with a metavar, add_argument does not read the choices yet
         default=None,
-        help="a rig file's length unit: %(choices)s (default: detected)",
+        help="a rig file's length unit: "
+        + ("%(choices)s" if list_units else "m, cm, ... as sketchpose actor --help lists")
+        + " (default: detected)",
     )
     p.add_argument(
         "--roles", default=None, metavar="MAPPING.json", help="joint name -> role overrides for a rig file"
@@ -900,7 +905,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="read image.path even where it lies outside the request file's folder "
         "(by default only a picture inside it, after resolving links, is read)",
     )
-    _rig_options(p)
+    _rig_options(p, list_units=False)
     p.set_defaults(run=_cmd_pose)
     _add_batch(sub)
 

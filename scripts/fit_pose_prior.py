@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from sketchpose.actor import Actor
-from sketchpose.actors.prior import LIMBS, limb_features
+from sketchpose.actors.prior import LIMBS, limb_features, role_joints
 from sketchpose.rigs import frame_placement
 
 TRAIN = ("animated_drawings_fair1", "cmu_iclone_cc_rig")
@@ -40,10 +40,7 @@ def _features(path: Path, step: int) -> dict[str, list[np.ndarray]]:
     actor = Actor.load(path)
     binding = actor.binding
     assert binding is not None
-    index = {n: i for i, n in enumerate(actor.names)}
-    joint_of: dict[str, int] = {}
-    for name, role in binding.roles.items():
-        joint_of.setdefault(role, index[name])
+    joint_of = role_joints(actor.names, binding.roles)
     out: dict[str, list[np.ndarray]] = {k: [] for k in LIMBS}
     bvh = binding.rig.source
     for frame in range(1, len(bvh.motion), step):

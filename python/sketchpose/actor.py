@@ -13,7 +13,7 @@ import numpy.typing as npt
 from . import _native
 from .actors.default import DEFAULT_MASS_KG, DEFAULT_ROLES, DEFAULT_STATURE_M, default_joints
 from .actors.face import FACE_SITES
-from .actors.prior import limb_priors
+from .actors.prior import limb_priors, role_joints
 from .errors import InputError, InvalidSkeletonError, RigError, UnknownJointError, did_you_mean
 
 if TYPE_CHECKING:
@@ -156,10 +156,7 @@ class Actor:
         missing = [n for n in FACE_SITES if n not in self.names]
         if not missing:
             return self
-        joint_of: dict[str, int] = {}
-        for name, role in self.roles.items():
-            if name in self._index:
-                joint_of.setdefault(role, self._index[name])
+        joint_of = role_joints(self.names, self.roles)
         parent_role = on if on in joint_of or on != "neck" else "chest"
         needed = ("l_shoulder", "r_shoulder", "l_hip", "r_hip", parent_role)
         if any(r not in joint_of for r in needed):
@@ -172,36 +169,31 @@ class Actor:
         mid_shoulder = (at["l_shoulder"] + at["r_shoulder"]) / 2
         torso = mid_shoulder[1] - (at["l_hip"][1] + at["r_hip"][1]) / 2
         parent = joint_of[parent_role]
-        # An offset is in the parent's frame: undo its rest rotation (world_from_joint).
-        x, y, z, w = rotations[parent]
-        q = np.array([-x, -y, -z])
+
+        def fixed(name: str, offset: np.ndarray) -> dict[str, Any]:
+            return {
+                "name": name,
+                "parent": parent,
+                "offset": offset.tolist(),
+                "rest_rotation": [0.0, 0.0, 0.0, 1.0],
+                "mass_kg": 0.0,
+                "com_local": [0.0, 0.0, 0.0],
+                "limit": {"type": "fixed"},
+                "torso": False,
+            }
+
         joints = [dict(j) for j in self.joints]
-        site = {"rest_rotation": [0.0, 0.0, 0.0, 1.0], "mass_kg": 0.0, "com_local": [0.0, 0.0, 0.0]}
         if parent not in self.parents:
             # A joint's bone points at its first child, a leaf's continues its own offset:
             # a leaf head keeps its bone (and so its limit's meaning) through an end joint.
-            x_, y_, z_, w_ = self.joints[parent]["rest_rotation"]
-            v = np.asarray(self.joints[parent]["offset"], dtype=np.float64)
-            t = 2 * np.cross([-x_, -y_, -z_], v)
-            along = v + w_ * t + np.cross([-x_, -y_, -z_], t)
-            end = f"{self.names[parent]}End"
-            joints.append(
-                {
-                    "name": end,
-                    "parent": parent,
-                    "offset": (0.1 * along / np.linalg.norm(along)).tolist(),
-                    **site,
-                }
-                | {"limit": {"type": "fixed"}, "torso": False}
+            along = _unrotated(
+                self.joints[parent]["rest_rotation"], np.asarray(self.joints[parent]["offset"])
             )
+            joints.append(fixed(f"{self.names[parent]}End", 0.1 * along / np.linalg.norm(along)))
+        # An offset is in the parent's frame: undo its rest rotation (world_from_joint).
         for name in missing:
             v = mid_shoulder + torso * np.array(FACE_SITES[name]) - positions[parent]
-            t = 2 * np.cross(q, v)
-            offset = v + w * t + np.cross(q, t)  # v rotated by the inverse rotation
-            joints.append(
-                {"name": name, "parent": parent, "offset": offset.tolist(), **site}
-                | {"limit": {"type": "fixed"}, "torso": False}
-            )
+            joints.append(fixed(name, _unrotated(rotations[parent], v)))
         return Actor(joints, name=self.name, binding=self.binding, roles=self.roles)
 
     def chain(self, effector: str) -> list[str]:
@@ -229,3 +221,11 @@ class Actor:
                 for i, j in enumerate(self.joints)
             ],
         }
+
+
+def _unrotated(xyzw: npt.ArrayLike, v: np.ndarray) -> np.ndarray:
+    """``v`` turned by the inverse of the unit quaternion ``[x, y, z, w]``."""
+    x, y, z, w = np.asarray(xyzw, dtype=np.float64)
+    q = np.array([-x, -y, -z])
+    t = 2 * np.cross(q, v)
+    return v + w * t + np.cross(q, t)

@@ -112,16 +112,28 @@ impl LimbPrior {
     /// # Ok::<(), sketchpose_core::Error>(())
     /// ```
     pub fn features(&self, at: impl Fn(usize) -> Point3<f64>) -> Option<[f64; LIMB_FEATURES]> {
+        // The frame is orthonormal: its transpose reads world directions in it.
+        let torso_from_world = self.world_from_torso(&at)?.transpose();
+        let [a, b, c] = self.joints.map(&at);
+        let dir = |v: Vector3<f64>| Unit::try_new(torso_from_world * v, 1e-9);
+        let (d1, d2) = (dir(b - a)?, dir(c - b)?);
+        Some([d1.x, d1.y, d1.z, d2.x, d2.y, d2.z])
+    }
+
+    /// The frame the features are read in, from the joints' positions: its columns are x
+    /// (negated for a mirrored limb), y and z in the world. `None` when the frame has no
+    /// length.
+    pub fn world_from_torso(&self, at: impl Fn(usize) -> Point3<f64>) -> Option<Matrix3<f64>> {
         let [left, right, low, high] = self.frame.map(&at);
         let x = Unit::try_new(left - right, 1e-9)?;
         let up = high - low;
         let y = Unit::try_new(up - x.into_inner() * x.dot(&up), 1e-9)?;
-        let torso_from_world = Matrix3::from_columns(&[*x, *y, x.cross(&y)]).transpose();
-        let [a, b, c] = self.joints.map(&at);
-        let dir = |v: Vector3<f64>| Unit::try_new(torso_from_world * v, 1e-9);
-        let (d1, d2) = (dir(b - a)?, dir(c - b)?);
         let sign = if self.mirrored { -1.0 } else { 1.0 };
-        Some([sign * d1.x, d1.y, d1.z, sign * d2.x, d2.y, d2.z])
+        Some(Matrix3::from_columns(&[
+            x.into_inner() * sign,
+            *y,
+            x.cross(&y),
+        ]))
     }
 
     /// How surprising `features` are, nats: the negative log density above the mixture's

@@ -5,9 +5,7 @@
 //! by bone, inside its joints' limits.
 
 use crate::math::rotation_between;
-use crate::prior::LimbPrior;
 use crate::skeleton::{Pose, Skeleton};
-use nalgebra::{Matrix3, Unit};
 
 /// `pose` with every limb of `skeleton`'s priors that no joint of `moved` belongs to
 /// turned onto its prior's likeliest directions: its root bone first, then the next,
@@ -34,7 +32,8 @@ pub fn relax_unmarked(skeleton: &Skeleton, mut pose: Pose, moved: &[usize]) -> P
         if prior.joints.iter().any(|j| moved.contains(j)) {
             continue;
         }
-        let Some(world_from_torso) = torso_frame(skeleton, &pose, prior) else {
+        let at = skeleton.positions(&pose);
+        let Some(world_from_torso) = prior.world_from_torso(|j| at[j]) else {
             continue;
         };
         let [d1, d2] = prior.likeliest();
@@ -60,17 +59,4 @@ pub fn relax_unmarked(skeleton: &Skeleton, mut pose: Pose, moved: &[usize]) -> P
         }
     }
     pose
-}
-
-/// The prior's torso frame in `pose` (x from right to left, y towards the chest, z
-/// forward; x negated for a mirrored limb), as a map from torso to world directions.
-fn torso_frame(skeleton: &Skeleton, pose: &Pose, prior: &LimbPrior) -> Option<Matrix3<f64>> {
-    let p = skeleton.positions(pose);
-    let [left, right, low, high] = prior.frame.map(|j| p[j]);
-    let x = Unit::try_new(left - right, 1e-9)?;
-    let up = high - low;
-    let y = Unit::try_new(up - x.into_inner() * x.dot(&up), 1e-9)?;
-    let z = x.cross(&y);
-    let sign = if prior.mirrored { -1.0 } else { 1.0 };
-    Some(Matrix3::from_columns(&[x.into_inner() * sign, *y, z]))
 }

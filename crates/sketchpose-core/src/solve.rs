@@ -924,22 +924,15 @@ fn validate_marks(skeleton: &Skeleton, request: &Request) -> Result<(), Error> {
         }
         Ok::<(), Error>(())
     };
-    for (i, m) in request.orient.iter().enumerate() {
-        check(&|| format!("orient[{i}]"), m.joint, &m.pixel)?;
-        if request.orient[..i].iter().any(|o| o.joint == m.joint) {
-            return Err(Error::DuplicateJoint {
-                field: format!("orient[{i}].joint"),
-                joint: skeleton.joint(m.joint).name.clone(),
-            });
-        }
-    }
-    for (i, m) in request.face.iter().enumerate() {
-        check(&|| format!("face[{i}]"), m.joint, &m.pixel)?;
-        if request.face[..i].iter().any(|o| o.joint == m.joint) {
-            return Err(Error::DuplicateJoint {
-                field: format!("face[{i}].joint"),
-                joint: skeleton.joint(m.joint).name.clone(),
-            });
+    for (name, marks) in [("orient", &request.orient), ("face", &request.face)] {
+        for (i, m) in marks.iter().enumerate() {
+            check(&|| format!("{name}[{i}]"), m.joint, &m.pixel)?;
+            if marks[..i].iter().any(|o| o.joint == m.joint) {
+                return Err(Error::DuplicateJoint {
+                    field: format!("{name}[{i}].joint"),
+                    joint: skeleton.joint(m.joint).name.clone(),
+                });
+            }
         }
     }
     for (i, t) in request.targets.iter().enumerate() {

@@ -20,7 +20,15 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["LIMBS", "PRIOR_PATH", "limb_features", "limb_priors", "load_mixtures", "prior_clips"]
+__all__ = [
+    "LIMBS",
+    "PRIOR_PATH",
+    "limb_features",
+    "limb_priors",
+    "load_mixtures",
+    "prior_clips",
+    "role_joints",
+]
 
 PRIOR_PATH = Path(__file__).with_name("pose_prior.json")
 """The fitted mixtures and their provenance."""
@@ -89,15 +97,23 @@ def prior_clips(path: Path = PRIOR_PATH) -> set[str]:
     return {Path(c).stem for c in provenance["train_clips"]}
 
 
+def role_joints(names: Sequence[str], roles: Mapping[str, str]) -> dict[str, int]:
+    """Role -> the index in ``names`` of a joint that ``roles`` (joint name -> role) gives
+    it, the first listed where several share it; roles of joints not in ``names`` are
+    left out."""
+    index = {n: i for i, n in enumerate(names)}
+    out: dict[str, int] = {}
+    for name, role in roles.items():
+        if name in index:
+            out.setdefault(role, index[name])
+    return out
+
+
 def limb_priors(names: Sequence[str], roles: Mapping[str, str]) -> list[dict[str, Any]]:
     """The core's limb priors for an actor whose joints are ``names`` and whose joint ->
     role map is ``roles``: one per limb whose roles and torso frame are all present (none
     when the actor has no roles, a rig whose body was not recognised)."""
-    index = {n: i for i, n in enumerate(names)}
-    joint_of: dict[str, int] = {}
-    for name, role in roles.items():
-        if name in index:
-            joint_of.setdefault(role, index[name])
+    joint_of = role_joints(names, roles)
     mixtures = load_mixtures() if joint_of else {}
     out: list[dict[str, Any]] = []
     for kind, parts in LIMBS.items():

@@ -82,9 +82,10 @@ pub(crate) fn enumerate_limb_after(
     let mut found: Vec<LimbSolution> = Vec::new();
     let mut best_failure: Option<LimbSolution> = None;
     // Depth-first over (branch prefix, start configuration). The roots are the start pose,
-    // the mirrored counterpart of every solution found and, once that search is spent
-    // with solutions still missing, restarts with the limb's hinges at other points of
-    // their ranges (another extension of the limb, tried whole chain first).
+    // then, with via marks, the limb placed in each depth order of its marks, the other
+    // depth orders of every solution found and, once that search is spent with solutions
+    // still missing, restarts with the limb's hinges at other points of their ranges
+    // (another extension of the limb, tried whole chain first).
     let mut roots: Vec<Pose> = vec![start.clone()];
     // Each entry: the branch prefix, the root, and the search order to follow (`None` for
     // a fresh search).
@@ -135,12 +136,37 @@ pub(crate) fn enumerate_limb_after(
             child.push(1 - outcome.decisions[i]);
             stack.push((child, root, Some(outcome.root_first)));
         }
-        let distinct = |s: &LimbSolution| joint_distance(&s.outcome, &outcome) > options.distinct;
+        if solves == 1 && goals.len() > 1 {
+            for order in crate::ik::depth_orders(problem, start) {
+                roots.push(order);
+                stack.push((Vec::new(), roots.len() - 1, None));
+            }
+        }
+        let distinct = |s: &LimbSolution| {
+            apart(
+                problem,
+                &s.outcome.local_rotations,
+                &outcome.local_rotations,
+            ) > options.distinct
+        };
         if outcome.converged {
             if found.iter().all(distinct) {
-                if let Some(mirror) = crate::ik::mirrored(problem, &outcome.local_rotations) {
-                    roots.push(mirror);
-                    stack.push((Vec::new(), roots.len() - 1, None));
+                let posed = start.with_rotations(&chain.joints, &outcome.local_rotations);
+                let orders = if goals.len() > 1 {
+                    Default::default()
+                } else {
+                    crate::ik::depth_orders(problem, &posed)
+                };
+                for order in orders {
+                    let rotations: Vec<_> = chain
+                        .joints
+                        .iter()
+                        .map(|&j| order.local_rotations[j])
+                        .collect();
+                    if apart(problem, &rotations, &outcome.local_rotations) > options.distinct {
+                        roots.push(order);
+                        stack.push((Vec::new(), roots.len() - 1, None));
+                    }
                 }
                 let work = known_work.unwrap_or_else(|| cost(&outcome));
                 found.push(LimbSolution {
@@ -195,10 +221,13 @@ pub(crate) fn toward_pole(
     let mut out: Vec<LimbSolution> = Vec::with_capacity(solutions.len());
     for s in solutions {
         let outcome = crate::ik::toward_pole(problem, &s.outcome, pole);
-        if out
-            .iter()
-            .any(|o| joint_distance(&o.outcome, &outcome) <= problem.options.distinct)
-        {
+        if out.iter().any(|o| {
+            apart(
+                problem,
+                &o.outcome.local_rotations,
+                &outcome.local_rotations,
+            ) <= problem.options.distinct
+        }) {
             continue;
         }
         let work = limb_work(
@@ -273,14 +302,25 @@ pub(crate) fn order_by_fit_then_work<T>(
     });
 }
 
-/// Root of the summed squared angles between the two limbs' joint rotations.
-fn joint_distance(a: &LimbOutcome, b: &LimbOutcome) -> f64 {
-    a.local_rotations
+/// How far apart two configurations of the problem's limb put its joints: the largest
+/// distance between the same joint's positions, over the chain's length. Twists that move
+/// no joint (about a bone, or the swivel's when the marks pin it) are one configuration.
+fn apart(problem: &LimbProblem<'_>, a: &[UnitQuaternion<f64>], b: &[UnitQuaternion<f64>]) -> f64 {
+    let LimbProblem {
+        skeleton,
+        start,
+        chain,
+        ..
+    } = *problem;
+    let at =
+        |r: &[UnitQuaternion<f64>]| skeleton.positions(&start.with_rotations(&chain.joints, r));
+    let (pa, pb) = (at(a), at(b));
+    let most = chain.joints[1..]
         .iter()
-        .zip(&b.local_rotations)
-        .map(|(p, q)| p.angle_to(q).powi(2))
-        .sum::<f64>()
-        .sqrt()
+        .chain(std::iter::once(&chain.effector))
+        .map(|&j| (pa[j] - pb[j]).norm())
+        .fold(0.0, f64::max);
+    most / chain.length(skeleton).max(f64::MIN_POSITIVE)
 }
 
 /// The `count` cheapest ways to pick one entry from each list of `costs` (each list sorted

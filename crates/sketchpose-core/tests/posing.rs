@@ -440,3 +440,69 @@ fn a_full_request_poses_every_limb_and_ranks_by_work() {
         let _ = rest.len();
     }
 }
+
+/// With the middle joint marked, a two-bone limb's marks admit four depth orders: each
+/// bone towards or away from the camera. A configuration drawn inside the limits is one
+/// of them, so the alternatives should offer its order, wherever both bones are clearly
+/// out of the image plane (else two orders look alike).
+#[test]
+fn a_limb_marked_at_its_middle_joint_offers_the_true_depth_order() {
+    let s = default_actor();
+    let mut rng = Rng(11);
+    let options = SolverOptions::default();
+    let cases = [
+        ("LeftHand", "LeftForeArm"),
+        ("RightHand", "RightForeArm"),
+        ("LeftFoot", "LeftLeg"),
+        ("RightFoot", "RightLeg"),
+    ];
+    let (mut counted, mut offered) = (0, 0);
+    for trial in 0..400 {
+        let (camera, _, depth) = cameras(&mut rng)[trial % 2];
+        let start = s.rest_pose(placement(&mut rng, &s, depth));
+        let (end, middle) = cases[trial % 4];
+        let (effector, via) = (index(&s, end), index(&s, middle));
+        let chain = Chain::for_effector(&s, effector, "t").unwrap();
+        let truth = random_limb(&mut rng, &s, &chain, &start);
+        let tp = s.positions(&truth);
+        let root = chain.joints[0];
+        // Each bone's depth step along its lower end's ray, over its length.
+        let steps = |p: &[Point3<f64>]| {
+            [(root, via), (via, effector)].map(|(a, b)| {
+                let ray = camera.ray(&camera.project(&p[b]));
+                ray.direction.dot(&(p[b] - p[a])) / (p[b] - p[a]).norm()
+            })
+        };
+        let true_steps = steps(&tp);
+        if true_steps.iter().any(|d| d.abs() < 0.2) {
+            continue; // within 12 deg of the image plane: the orders look alike
+        }
+        let goals = [via, effector].map(|j| Goal {
+            joint: j,
+            pixel: camera.project(&tp[j]),
+        });
+        let found = enumerate_limb(
+            &LimbProblem {
+                skeleton: &s,
+                start: &start,
+                chain: &chain,
+                goals: &goals,
+                camera: &camera,
+                options: &options,
+            },
+            4,
+        );
+        counted += 1;
+        offered += found.iter().any(|f| {
+            let posed = start.with_rotations(&chain.joints, &f.outcome.local_rotations);
+            let got = steps(&s.positions(&posed));
+            f.outcome.error_px < 1.0 && (0..2).all(|k| got[k].signum() == true_steps[k].signum())
+        }) as usize;
+    }
+    assert!(counted > 100, "{counted} cases counted");
+    let share = offered as f64 / counted as f64;
+    assert!(
+        share > 0.95,
+        "the true depth order offered in {offered} of {counted} cases"
+    );
+}

@@ -146,9 +146,22 @@ fn the_actors_proportions_keep_every_bone_and_turn_short_legs_in_depth() {
         }
     }
     // A leg drawn at 0.75 of its length can only meet its marks by turning out of the
-    // picture plane: sin(acos(0.75)) = 0.66 of its length in depth.
-    let dz = posed[index(&s, "LeftFoot")].z - posed[index(&s, "LeftUpLeg")].z;
-    assert!(dz.abs() > 0.2, "the foot is only {dz} m deep");
+    // picture plane: each bone sin(acos(0.75)) = 0.66 of its length in depth, towards or
+    // away from the camera (four depth orders meet the marks).
+    assert_bones_turned_in_depth(&posed, &s);
+}
+
+/// The left thigh and shin each turned 0.66 of their length into depth.
+fn assert_bones_turned_in_depth(posed: &[Point3<f64>], s: &Skeleton) {
+    let expected = (1.0 - LEG * LEG).sqrt();
+    for (a, b) in [("LeftUpLeg", "LeftLeg"), ("LeftLeg", "LeftFoot")] {
+        let bone = posed[index(s, b)] - posed[index(s, a)];
+        let share = bone.z.abs() / bone.norm();
+        assert!(
+            (share - expected).abs() < 0.02,
+            "{a} -> {b}: {share} of its length in depth"
+        );
+    }
 }
 
 #[test]
@@ -177,6 +190,5 @@ fn stretched_proportions_lengthen_the_long_forearms_and_keep_the_short_legs() {
     assert!(best.error_px < 0.5, "{}", best.error_px);
     // The legs reach their marks by turning in depth, as with the actor's proportions.
     let posed = s.with_bone_scales(scales).positions(&best.pose);
-    let dz = posed[index(&s, "LeftFoot")].z - posed[index(&s, "LeftUpLeg")].z;
-    assert!(dz.abs() > 0.2, "the foot is only {dz} m deep");
+    assert_bones_turned_in_depth(&posed, &s);
 }

@@ -22,7 +22,7 @@ pub use jacobian::pose_limb_jacobian;
 pub use method::Method;
 pub(crate) use pole::{has_middle, off_pole, toward_pole};
 pub use posechain::pose_limb;
-pub(crate) use posechain::{mirrored, search};
+pub(crate) use posechain::{depth_orders, search};
 
 use crate::camera::Camera;
 use crate::skeleton::{Pose, Skeleton};
@@ -72,8 +72,8 @@ pub struct SolverOptions {
     /// How many solves the search for alternative solutions may run per limb and solution
     /// asked for.
     pub search_per_solution: usize,
-    /// Two limb configurations are distinct when their joint-space distance (radians,
-    /// root of the summed squared joint angles between them) exceeds this.
+    /// Two limb configurations are distinct when one of the chain's joints lies further
+    /// apart in them than this fraction of the chain's length.
     pub distinct: f64,
 }
 

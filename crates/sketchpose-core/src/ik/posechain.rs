@@ -239,44 +239,115 @@ fn search_once(
     }
 }
 
-/// The depth-mirrored counterpart of a posed limb: its root turned so that the first goal
-/// moves to the other point where the sphere about the root meets that goal's ray (in
-/// front of vs behind, the paper's Fig. 5). When no such turn is within the root's limits,
-/// the nearest feasible one: a start from which the search can still find the mirrored
-/// branch. `None` when the sphere does not meet the ray twice. The problem's options are
-/// not used.
-pub(crate) fn mirrored(
-    problem: &LimbProblem<'_>,
-    local_rotations: &[UnitQuaternion<f64>],
-) -> Option<Pose> {
+/// The limb of `from` placed in each depth order its marks admit: every marked joint, in
+/// turn down the chain, moved to either point where the sphere about the mark above it
+/// (or the root) meets its ray, in front of or behind it (the paper's Fig. 5), the marks
+/// above it kept. Two marks give four orders; a ray that misses its sphere, one (its
+/// nearest point). The first mark is placed by turning the root. A later one below a
+/// hinge (the elbow, the knee) bends the hinge to the span the point needs and swivels
+/// the joint of the mark above (the root for the second) about the line to the hinge,
+/// which keeps the marks above in place; below a ball joint, that joint turns. A turn
+/// outside the limits becomes the nearest feasible one: a start from which the search can
+/// still find the order. The search roots at each ([`crate::enumerate_limb`]): the
+/// search alone, from the start, finds one order and rarely a bone flipped on its own.
+/// The problem's options are not used.
+pub(crate) fn depth_orders(problem: &LimbProblem<'_>, from: &Pose) -> SmallVec<[Pose; 4]> {
     let LimbProblem {
         skeleton,
-        start,
         chain,
         goals,
         camera,
         ..
     } = *problem;
-    let mut posed = start.with_rotations(&chain.joints, local_rotations);
-    let limb = Limb::new(skeleton, &posed, chain, 1.0, &[]);
-    let (depth, pixel) = goals
+    let mut marked: SmallVec<[(usize, Ray); 4]> = goals
         .iter()
-        .filter_map(|g| chain.depth_of(g.joint).map(|d| (d, g.pixel)))
-        .min_by_key(|g| g.0)?;
-    let ray = camera.ray(&pixel);
-    let here = limb.link.p[depth];
-    let crossings = sphere_points(&limb.link.p[0], &here, &ray);
-    if crossings.len() < 2 {
-        return None;
+        .filter_map(|g| chain.depth_of(g.joint).map(|d| (d, camera.ray(&g.pixel))))
+        .collect();
+    marked.sort_by_key(|g| g.0);
+    let mut poses: SmallVec<[Pose; 4]> = smallvec::smallvec![from.clone()];
+    let (mut above, mut pivot) = (0, 0);
+    for (depth, ray) in marked {
+        let mut placed = SmallVec::new();
+        for pose in &poses {
+            let limb = Limb::new(skeleton, pose, chain, 1.0, &[]);
+            for point in sphere_points(&limb.link.p[pivot], &limb.link.p[depth], &ray) {
+                let mut link = Linkage::new(skeleton, pose, chain);
+                match limb.link.limits[pivot] {
+                    JointLimit::Hinge(h) if pivot > 0 => {
+                        swivel_onto(&mut link, h, [above, pivot, depth], &point);
+                    }
+                    _ => {
+                        link.locals[pivot] = limb
+                            .reaching_turn(pivot, depth, &point)
+                            .unwrap_or_else(|| limb.least_clamped_turn(pivot, depth, &point));
+                    }
+                }
+                placed.push(pose.with_rotations(&chain.joints, &link.locals));
+            }
+        }
+        if !placed.is_empty() {
+            poses = placed;
+        }
+        (above, pivot) = (pivot, depth);
     }
-    let other = crossings
-        .into_iter()
-        .filter(|s| (s - here).norm() > 1e-6 * (1.0 + (here - limb.link.p[0]).norm()))
-        .max_by(|a, b| (a - here).norm().total_cmp(&(b - here).norm()))?;
-    posed.local_rotations[chain.joints[0]] = limb
-        .reaching_turn(0, depth, &other)
-        .unwrap_or_else(|| limb.least_clamped_turn(0, depth, &other));
-    Some(posed)
+    poses
+}
+
+/// Hinge steps scanned for the span [`swivel_onto`] needs, before a golden-section search
+/// refines it.
+const SPAN_STEPS: usize = 16;
+
+/// Moves `p[depth]` onto `target` with `p[pivot]` kept: hinge `pivot` (limit `h`) bent so
+/// that the distance from `p[above]` to `p[depth]` is its distance to `target` (the
+/// nearest within the range), then joint `above` swivelled about the line to `p[pivot]`,
+/// within its limits.
+fn swivel_onto(
+    link: &mut Linkage<'_>,
+    h: &HingeLimit,
+    [above, pivot, depth]: [usize; 3],
+    target: &Point3<f64>,
+) {
+    let anchor = link.p[above];
+    let wanted = (target - anchor).norm();
+    let mut miss_at = |angle: f64| {
+        link.locals[pivot] = link.rest[pivot] * UnitQuaternion::from_axis_angle(&h.axis, angle);
+        link.forward_from(pivot);
+        ((link.p[depth] - anchor).norm() - wanted).abs()
+    };
+    let [lo, hi] = h.range;
+    let step = (hi - lo) / SPAN_STEPS as f64;
+    let best = (0..=SPAN_STEPS)
+        .map(|i| lo + step * i as f64)
+        .min_by(|&a, &b| miss_at(a).total_cmp(&miss_at(b)))
+        .expect("the range is sampled");
+    let (mut a, mut b) = ((best - step).max(lo), (best + step).min(hi));
+    let golden = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..24 {
+        let (c, d) = (b - golden * (b - a), a + golden * (b - a));
+        if miss_at(c) < miss_at(d) {
+            b = d;
+        } else {
+            a = c;
+        }
+    }
+    miss_at(0.5 * (a + b));
+    let swivel = twist_about(
+        &(link.p[pivot] - anchor),
+        &(link.p[depth] - anchor),
+        &(target - anchor),
+    );
+    link.turn(above, &swivel);
+    link.forward_from(above);
+}
+
+/// The turn about `line` that carries the direction `from` nearest `to`.
+fn twist_about(line: &Vector3<f64>, from: &Vector3<f64>, to: &Vector3<f64>) -> UnitQuaternion<f64> {
+    let Some(axis) = Unit::try_new(*line, 1e-12) else {
+        return UnitQuaternion::identity();
+    };
+    let flat = |v: &Vector3<f64>| v - axis.into_inner() * axis.dot(v);
+    let (f, t) = (flat(from), flat(to));
+    UnitQuaternion::from_axis_angle(&axis, f.cross(&t).dot(&axis).atan2(f.dot(&t)))
 }
 
 /// The chain's working state: local rotations and the positions they give.
@@ -537,6 +608,9 @@ impl<'a> Limb<'a> {
     /// Poses one stage (Algorithm 2 repeated); returns the iterations used.
     fn run_stage(&mut self, stages: &[(usize, Ray)], stage: usize, max_iterations: usize) -> usize {
         let (hi, ray) = stages[stage];
+        if ray.distance_squared(&self.link.p[hi]) < self.threshold2 {
+            return 0; // a start already on its ray keeps its depth order (a root's)
+        }
         let lo = if stage == 0 { 0 } else { stages[stage - 1].0 };
         // The joint that may swivel about the axis through the via mark just placed.
         let swivel = (stage > 0).then(|| if stage == 1 { 0 } else { stages[stage - 2].0 });

@@ -18,6 +18,15 @@ degrees of the hinge (angle within the range widened by it, off-axis part at mos
 and the off-axis part's median and 90th percentile in degrees. A hinge admits no
 off-axis part at all (to 1e-7 rad), which is why ``rotation`` is low for them.
 
+A third table asks what matters for posing: can the limb's two bones point where the
+truth's do, its root turned anyhow within its limit (so the upper bone keeps its
+direction and only its twist about it is free: the swivel) and its hinge within its
+range? ``reach`` is the angle by which the best such pose misses the truth's lower bone
+(its hinge plane's miss plus the range's), over root twists 2 degrees apart; the shares
+within 2 and 5 degrees and its median and 90th percentile are listed. The ``direction``
+share of a hinge is low because it keeps the clip's own twist of the upper bone; the
+swivel undoes that.
+
 Clips are split in two halves (sorted by path, alternating): anything chosen by these
 numbers is chosen on half ``A`` and reported on ``B``. A measurement tool, not part of the
 product: ``.venv/bin/python scripts/limit_shares.py ../shared/data/bvh --frames 30``.
@@ -58,9 +67,43 @@ def hinge_parts(delta: Rotation, axis: np.ndarray) -> tuple[float, float]:
     return math.degrees(angle), math.degrees(swing.magnitude())
 
 
+_SWIVELS = np.radians(np.arange(0.0, 360.0, 2.0))
+
+
+def reach_deg(
+    root: dict, hinge: dict, bones: tuple[np.ndarray, np.ndarray], upper: np.ndarray, lower: np.ndarray
+) -> float:
+    """How far, in degrees, the best pose with ``root`` turned within its limit so that its
+    bone points along ``upper`` (any twist about it) and ``hinge`` within its range puts
+    the hinge's bone from ``lower``; both directions in the frame ``root``'s rest
+    rotation is relative to, the joint dicts as the actor has them."""
+    upper_bone, lower_bone = (b / np.linalg.norm(b) for b in bones)
+    u = upper / np.linalg.norm(upper)
+    onto = Rotation.from_quat(
+        _native.rotation_between(upper_bone, Rotation.from_quat(root["rest_rotation"]).inv().apply(u))
+    )
+    rest_root = Rotation.from_quat(root["rest_rotation"])
+    # Twist about the upper bone's rest direction, then onto it: every delta that points it.
+    deltas = onto * Rotation.from_rotvec(_SWIVELS[:, None] * upper_bone[None, :])
+    admitted = np.array([_native.limit_admits(root["limit"], q, upper_bone) for q in deltas.as_quat()])
+    if not admitted.any():
+        return 180.0
+    to_hinge = (rest_root * deltas[admitted] * Rotation.from_quat(hinge["rest_rotation"])).inv()
+    g = to_hinge.apply(lower / np.linalg.norm(lower))
+    axis = np.asarray(hinge["limit"]["axis"], float)
+    off = np.degrees(np.arcsin(np.clip(g @ axis, -1.0, 1.0)))
+    flat = g - np.outer(g @ axis, axis)
+    angle = np.arctan2(np.cross(lower_bone, flat) @ axis, flat @ lower_bone)
+    lo, hi = hinge["limit"]["range"]
+    beyond = np.degrees(np.abs(angle - np.clip(angle, lo, hi)))
+    return float(np.min(np.abs(off) + beyond))
+
+
 def measure(
     path: Path, frames: int, twist: dict[str, tuple[float, float]]
-) -> tuple[dict[str, list[list[bool]]], dict[str, list[tuple[float, float, float, float]]]]:
+) -> tuple[
+    dict[str, list[list[bool]]], dict[str, list[tuple[float, float, float, float]]], dict[str, list[float]]
+]:
     actor = Actor.load(path)
     binding = actor.binding
     assert binding is not None
@@ -70,9 +113,24 @@ def measure(
     out: dict[str, list[list[bool]]] = defaultdict(list)
     # Per hinge role: (hinge angle, off-axis angle, range low, range high), degrees.
     hinges: dict[str, list[tuple[float, float, float, float]]] = defaultdict(list)
+    reach: dict[str, list[float]] = defaultdict(list)
+    index = {role: i for i, j in enumerate(actor.joints) if (role := role_of.get(j["name"]))}
+    parents = actor.skeleton.parents
     picks = sample_frames(len(bvh.motion), frames, binding.rig.extra.get("rest") == "frame 0")
     for k in picks:
         local, _ = frame_placement(binding, *bvh.frame(k))
+        _, world = actor.skeleton.forward(local)
+        for s in "lr":
+            for top, middle in (("shoulder", "elbow"), ("hip", "knee")):
+                i, j = index.get(f"{s}_{top}"), index.get(f"{s}_{middle}")
+                if i is None or j is None or actor.joints[j]["limit"]["type"] != "hinge":
+                    continue
+                above = Rotation.from_quat(world[parents[i]]).inv()
+                upper = above.apply(Rotation.from_quat(world[i]).apply(bones[i]))
+                lower = above.apply(Rotation.from_quat(world[j]).apply(bones[j]))
+                reach[middle].append(
+                    reach_deg(actor.joints[i], actor.joints[j], (bones[i], bones[j]), upper, lower)
+                )
         for i, joint in enumerate(actor.joints):
             role = role_of.get(joint["name"])
             if role is None or role[2:] not in ROLES:
@@ -92,7 +150,7 @@ def measure(
                 angle, off = hinge_parts(delta, np.asarray(limit["axis"], float))
                 low, high = (math.degrees(v) for v in limit["range"])
                 hinges[role[2:]].append((angle, off, low, high))
-    return out, hinges
+    return out, hinges, reach
 
 
 def main() -> None:
@@ -113,12 +171,15 @@ def main() -> None:
     for half, clips in (*halves.items(), ("all", paths)):
         totals: dict[str, list[list[bool]]] = defaultdict(list)
         hinge_totals: dict[str, list[tuple[float, float, float, float]]] = defaultdict(list)
+        reach_totals: dict[str, list[float]] = defaultdict(list)
         for p in clips:
-            shares, hinges = measure(p, args.frames, twist)
+            shares, hinges, reach = measure(p, args.frames, twist)
             for role, rows in shares.items():
                 totals[role].extend(rows)
             for role, parts in hinges.items():
                 hinge_totals[role].extend(parts)
+            for role, misses in reach.items():
+                reach_totals[role].extend(misses)
         print(f"\nhalf {half} ({len(clips)} clips)")
         print(f"{'role':10} {'n':>5} {'rotation':>9} {'direction':>10} {'twist':>7}")
         for role in ROLES:
@@ -141,6 +202,14 @@ def main() -> None:
             p50, p90 = np.percentile(a[:, 1], [50, 90])
             print(
                 f"{role:10} {len(a):5d} {inside:8.1f}% {backwards:9.1f}% {near:9.1f}% {p50:7.1f}° {p90:7.1f}°"
+            )
+        print(f"{'reach':10} {'n':>5} {'<=2 deg':>9} {'<=5 deg':>9} {'p50':>7} {'p90':>7}")
+        for role, misses in sorted(reach_totals.items()):
+            m = np.array(misses)
+            p50, p90 = np.percentile(m, [50, 90])
+            print(
+                f"{role:10} {len(m):5d} {(m <= 2).mean() * 100:8.1f}% {(m <= 5).mean() * 100:8.1f}%"
+                f" {p50:6.1f}° {p90:6.1f}°"
             )
     if halves:
         print("\nhalf A:", " ".join(p.stem for p in halves["A"]))

@@ -549,27 +549,21 @@ def _detect_frames(
 ) -> tuple[MarkedFrames, Frames, bytes, Actor]:
     """A video's or a frames folder's marks, detected: the marked frames, the frames, the
     marks file's bytes (``marks.jsonl`` in the set) and the actor."""
-    import logging
     import time
 
-    import orjson
+    from .sequence.video import detect_video
 
-    from .actor import Actor
-    from .sequence import parse_marks
-    from .sequence.frames import detect_marks, open_frames, photo_detector
+    def advance(done: int, total: int | None) -> None:
+        bar.total = total
+        bar.update(done - bar.n)
 
-    # imageio-ffmpeg logs a rotated video's turned size as a warning: not the user's concern
-    logging.getLogger("imageio_ffmpeg").setLevel(logging.ERROR)
-    frames = open_frames(path, args.fps, args.start, args.end)
-    actor = Actor.load(args.actor) if args.actor else Actor.default()
-    detector = photo_detector(actor)
-    # The marks file sits in DIR: a rig path in it is read from there.
-    rig = args.actor not in (None, "default")
-    name = Path(os.path.relpath(Path(args.actor).resolve(), out.resolve())).as_posix() if rig else "default"
     began = time.perf_counter()
-    with _progress("detecting", frames.count, args.quiet) as bar:
-        found = detect_marks(frames, detector, name, lambda done: bar.update(done - bar.n))
+    with _progress("detecting", None, args.quiet) as bar:
+        video = detect_video(
+            path, out, args.actor, fps=args.fps, start=args.start, end=args.end, progress=advance
+        )
     seconds = time.perf_counter() - began
+    found = video.found
     n = len(found.lines)
     print(f"detected marks in {n} frames in {seconds:.2f} s ({n / seconds:.1f} frames/s)")
     if found.unmarked:
@@ -584,9 +578,7 @@ def _detect_frames(
             f"sketchpose: note: several people in {len(found.people)} frames: the largest is marked in each",
             file=sys.stderr,
         )
-    lines = [orjson.dumps(line) for line in found.lines]
-    marked = parse_marks(lines)
-    return marked, frames, b"\n".join(lines) + b"\n", actor
+    return video.marked, video.frames, video.marks, video.actor
 
 
 # sketchpose.sequence's defaults, spelled out so that the parser imports no solver
@@ -738,27 +730,13 @@ def _cmd_detect(args: argparse.Namespace) -> None:
 
 
 def _cmd_photo(args: argparse.Namespace) -> None:
-    from .actor import Actor
-    from .api import pose
-    from .detect import with_face_sites
-    from .outputs import write_outputs
-    from .request import parse_request
+    from .outputs import photo_into
 
-    actor = Actor.load(args.actor) if args.actor else Actor.default()
-    marks = _detected(args, actor)
-    if len(marks.orient) < 5:
-        found = ", ".join(m.joint for m in marks.orient) or "none"
-        raise InputError(
-            "orient",
-            f"{len(marks.orient)} torso marks found ({found}); the orientation needs 5: the photo shows "
-            "too little of the torso (run sketchpose detect, add the missing marks and use sketchpose pose)",
-        )
-    if marks.face_sites:
-        actor = with_face_sites(actor)
-    image = Path(args.image)
-    req = parse_request(marks.request(actor=args.actor or "default", image_path=str(image)))
-    result = pose(actor, req)
-    written = write_outputs(result, req, actor, Path(args.output), image, args.format)
+    result, written, marks = photo_into(
+        Path(args.image), Path(args.output), args.actor, args.format, kind=args.kind, person=args.person
+    )
+    for note in marks.notes:
+        print(f"sketchpose: note: {note}", file=sys.stderr)
     print(_table(result))
     print(f"wrote {', '.join(str(p) for p in written)}")
 

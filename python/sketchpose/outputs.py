@@ -17,6 +17,7 @@ from .errors import InputError
 
 if TYPE_CHECKING:
     from .actor import Actor
+    from .detect import Marks
     from .request import PoseRequest
     from .result import PoseResult
 
@@ -27,6 +28,7 @@ __all__ = [
     "image_for",
     "in_output_set",
     "output_names",
+    "photo_into",
     "pose_into",
     "read_request",
     "write_outputs",
@@ -242,3 +244,39 @@ def pose_into(
     image = image_for(req, base, image_outside_ok)
     result = pose(actor, req)
     return result, write_outputs(result, req, actor, out, image, formats)
+
+
+def photo_into(
+    image: Path,
+    out: Path,
+    actor: str | None = None,
+    formats: Sequence[str] = (),
+    *,
+    kind: str = "photo",
+    person: int | None = None,
+) -> tuple[PoseResult, list[Path], Marks]:
+    """Finds the person in ``image`` (:func:`sketchpose.detect`), poses ``actor`` (a rig
+    file's path; ``None``, the default actor) to the marks and writes the set into
+    ``out``: what ``sketchpose photo`` does. Returns the result, the paths written and the
+    marks (their ``notes`` say what was left out). Raises ``InputError``: the detector's
+    (``image``, ``person``, the extra missing), or ``orient`` when fewer than five torso
+    marks are found."""
+    from .actor import Actor
+    from .api import pose
+    from .detect import detect, with_face_sites
+    from .request import parse_request
+
+    posed = Actor.load(actor) if actor else Actor.default()
+    marks = detect(image, kind=kind, person=person, actor=posed)
+    if len(marks.orient) < 5:
+        found = ", ".join(m.joint for m in marks.orient) or "none"
+        raise InputError(
+            "orient",
+            f"{len(marks.orient)} torso marks found ({found}); the orientation needs 5: the photo shows "
+            "too little of the torso (run sketchpose detect, add the missing marks and use sketchpose pose)",
+        )
+    if marks.face_sites:
+        posed = with_face_sites(posed)
+    req = parse_request(marks.request(actor=actor or "default", image_path=str(image)))
+    result = pose(posed, req)
+    return result, write_outputs(result, req, posed, out, image, formats), marks

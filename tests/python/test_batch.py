@@ -254,3 +254,47 @@ def test_a_task_that_fails_whole_fails_its_items_and_the_batch_goes_on(tmp_path,
     (failure,) = summary.failures
     assert (failure.id, failure.field, failure.line) == ("ccd", None, 3)
     assert "RuntimeError: worker lost" in failure.error
+
+
+def test_a_video_item_writes_what_sketchpose_video_writes(tmp_path, monkeypatch):
+    """A ``video`` item is ``sketchpose video`` with its defaults: the same animation and
+    poses, beside the marks it detected (a stand-in detector: frame k's grey level names
+    its marks, taken from a real clip)."""
+    pytest.importorskip("imageio_ffmpeg")
+    from support.fake_detector import detector
+    from test_video_frames import _clip_lines, _greys, _write_video
+
+    from sketchpose.sequence import frames
+
+    lines = _clip_lines(6)
+    monkeypatch.setattr(frames, "photo_detector", lambda actor: detector(lines))
+    _write_video(tmp_path / "clip.mp4", _greys(6), fps=10)
+    summary = fast(manifest_of(tmp_path, [{"id": "clip", "video": "clip.mp4"}]), tmp_path / "out")
+    assert (summary.done, summary.failed) == (1, 0), summary.failures
+    cli.main(["video", str(tmp_path / "clip.mp4"), "-o", str(tmp_path / "alone"), "-q"])
+    got, alone = tmp_path / "out" / "clip", tmp_path / "alone"
+    assert sorted(p.name for p in got.iterdir()) == sorted(p.name for p in alone.iterdir())
+    assert (got / "animation.bvh").read_text() == (alone / "animation.bvh").read_text()
+    poses = lambda d: [untimed(json.loads(x)) for x in (d / "result.jsonl").read_text().splitlines()]  # noqa: E731
+    assert poses(got) == poses(alone) and len(poses(got)) == 6
+    # a rerun finds the whole set and redoes nothing
+    again = fast(manifest_of(tmp_path, [{"id": "clip", "video": "clip.mp4"}]), tmp_path / "out")
+    assert (again.skipped, again.done) == (1, 0)
+
+
+SKIER = Path(__file__).resolve().parents[3] / "shared" / "data" / "photos" / "coco_000000000785_skier.jpg"
+
+
+@pytest.mark.skipif(not SKIER.is_file(), reason="needs ../shared/data/photos (the COCO skier)")
+def test_an_image_item_writes_what_sketchpose_photo_writes(tmp_path):
+    pytest.importorskip("mediapipe")
+    (tmp_path / "skier.jpg").write_bytes(SKIER.read_bytes())
+    summary = fast(manifest_of(tmp_path, [{"id": "skier", "image": "skier.jpg"}]), tmp_path / "out")
+    assert (summary.done, summary.failed) == (1, 0), summary.failures
+    cli.main(["photo", str(tmp_path / "skier.jpg"), "-o", str(tmp_path / "alone")])
+    got, alone = tmp_path / "out" / "skier", tmp_path / "alone"
+    assert sorted(p.name for p in got.iterdir()) == sorted(SET)
+    assert untimed(json.loads((got / "result.json").read_text())) == untimed(
+        json.loads((alone / "result.json").read_text())
+    )
+    assert np.array_equal(pixels(got / "overlay.png"), pixels(alone / "overlay.png"))

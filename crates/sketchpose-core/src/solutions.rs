@@ -113,6 +113,21 @@ pub(crate) fn enumerate_limb_after(
         let Some((prefix, root, order)) = stack.pop() else {
             break;
         };
+        // A fresh root that already is a configuration found needs no search: it would end
+        // there (a depth order whose crossings coincide, in the picture plane).
+        if root > 0 && prefix.is_empty() && order.is_none() {
+            let rotations: Vec<_> = chain
+                .joints
+                .iter()
+                .map(|&j| roots[root].local_rotations[j])
+                .collect();
+            if found
+                .iter()
+                .any(|f| apart(problem, &f.outcome.local_rotations, &rotations) <= options.distinct)
+            {
+                continue;
+            }
+        }
         solves += 1;
         let (outcome, time_us, known_work) = first.take().map_or_else(
             || {

@@ -2,7 +2,9 @@
 
 A line is either a request v1 inline (an object with ``"version"``), or an object with
 an optional ``"id"`` and exactly one of ``"request"`` (a request file's path, or a
-request inline), ``"image"`` or ``"video"`` (a path). Relative paths are read from the
+request inline), ``"image"`` (a photo's path: detected and posed as ``sketchpose
+photo`` does, with the photo extra) or ``"video"`` (a video's or a frames folder's:
+as ``sketchpose video`` with its defaults). Relative paths are read from the
 manifest's folder. Blank lines are skipped; lines are numbered from 1 as in an editor.
 
 A line that cannot be an item (not JSON, an unknown key, a bad id, a missing file) is a
@@ -31,24 +33,21 @@ RESERVED = ("failures.jsonl", "summary.json")
 
 _ID = re.compile(r"[A-Za-z0-9_][A-Za-z0-9._-]{0,127}")
 
-# What posing from a photo or a video needs, and which this version does not have yet.
-_NEEDS = {
-    "image": "posing from a photo needs the photo detector (the 'photo' extra), not in this sketchpose",
-    "video": "posing from a video needs the video pipeline (the 'video' extra), not in this sketchpose",
-}
-
 
 @dataclass(frozen=True, slots=True)
 class Item:
-    """One request to pose: its manifest line, its id (the output folder's name), and the
-    request, inline (decoded JSON) or as an absolute path. ``base`` is the folder that
-    the request's own paths (``image.path``, a rig file) are read from."""
+    """One item to pose: its manifest line, its id (the output folder's name), its kind
+    (``request``, ``image`` or ``video``, the key that gave it) and either the request
+    inline (decoded JSON) or a file's absolute path: a request file, a photo, or a video
+    or folder of frames. ``base`` is the folder that the request's own paths
+    (``image.path``, a rig file) are read from."""
 
     line: int
     id: str
     base: str
     request: dict[str, Any] | None = None
-    request_path: str | None = None
+    path: str | None = None
+    kind: str = "request"
 
 
 @dataclass(frozen=True, slots=True)
@@ -104,11 +103,9 @@ def _item(data: Any, line: int, folder: Path) -> Item:
     if not isinstance(value, str) or not value:
         raise InputError(key, f"must be a file's path, got {type(value).__name__}")
     path = Path(value) if os.path.isabs(value) else folder / value
-    if key in _NEEDS:
-        raise InputError(key, _NEEDS[key])
-    if not path.is_file():
-        raise InputError(key, f"no such file: {path}")
-    return Item(line, item_id, str(path.parent), request_path=str(path))
+    if not (path.is_file() or (key == "video" and path.is_dir())):
+        raise InputError(key, f"no such {'file or folder' if key == 'video' else 'file'}: {path}")
+    return Item(line, item_id, str(path.parent), path=str(path), kind=key)
 
 
 def read_manifest(path: Path) -> tuple[list[Item], list[Failure]]:

@@ -27,7 +27,7 @@ from typing import IO, Any
 
 from ..errors import InputError
 from .manifest import Failure, Item, read_manifest
-from .work import Options, Outcome, is_done, run_chunk
+from .work import Options, Outcome, is_done, run_chunk, set_names
 
 __all__ = ["BatchSummary", "default_workers", "run_batch"]
 
@@ -167,7 +167,6 @@ def run_batch(
     from tqdm import tqdm
 
     from ..atomic import write_json_atomic
-    from ..outputs import output_names
 
     if workers is not None and workers < 1:
         raise InputError("--workers", f"must be at least 1, got {workers}")
@@ -178,8 +177,7 @@ def run_batch(
         out.mkdir(parents=True, exist_ok=True)
     except OSError as e:
         raise InputError("output", f"cannot make {out}: {e.strerror or e}") from None
-    names = output_names(formats)
-    todo = [item for item in items if not is_done(out / item.id, names)]
+    todo = [item for item in items if not is_done(out / item.id, set_names(item, formats))]
     skipped = len(items) - len(todo)
     options = Options(str(out.resolve()), tuple(formats), image_outside_ok)
     failed: list[Failure] = list(failures)

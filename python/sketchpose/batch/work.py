@@ -1,5 +1,6 @@
 """What a Dask worker runs: a chunk of items, each posed and written as ``sketchpose
-pose`` writes it (:func:`sketchpose.outputs.pose_into`), each failure caught and returned
+pose``, ``photo`` or ``video`` writes it (``pose_into``, ``photo_into``, ``video_into``
+with their defaults), each failure caught and returned
 as a :class:`~.manifest.Failure` so that the batch goes on."""
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ if TYPE_CHECKING:
     from ..actor import Actor
     from ..request import PoseRequest
 
-__all__ = ["Options", "Outcome", "is_done", "run_chunk"]
+__all__ = ["Options", "Outcome", "is_done", "run_chunk", "set_names"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,26 +76,39 @@ def _actor_of(req: PoseRequest, base: Path) -> Actor:
     return _actor(str(path), stamp)
 
 
-def _one(item: Item, options: Options) -> Outcome:
-    from ..outputs import pose_into, read_request
-    from ..request import parse_request
+def set_names(item: Item, formats: Sequence[str]) -> list[str]:
+    """The files of the set that ``item`` writes: a pose's (a request's or a photo's, with
+    the pose files of ``formats``) or a sequence's."""
+    if item.kind == "video":
+        from ..sequence.outputs import DEFAULT_OUTPUTS, OUTPUTS
 
+        return [name for key in (*DEFAULT_OUTPUTS, "overlay") for name in OUTPUTS[key]] + ["marks.jsonl"]
+    from ..outputs import output_names
+
+    return output_names(formats)
+
+
+def _pose(item: Item, options: Options) -> None:
+    from ..outputs import photo_into, pose_into, read_request
+    from ..request import parse_request
+    from ..sequence.video import video_into
+
+    out = Path(options.out) / item.id
+    if item.kind == "image":
+        photo_into(Path(str(item.path)), out, None, options.formats)
+    elif item.kind == "video":
+        video_into(Path(str(item.path)), out)
+    else:
+        base = Path(item.base)
+        req = read_request(Path(item.path)) if item.path is not None else parse_request(item.request or {})
+        pose_into(req, base, out, _actor_of(req, base), options.formats, options.image_outside_ok)
+
+
+def _one(item: Item, options: Options) -> Outcome:
     start = time.perf_counter()
     failure: Failure | None = None
     try:
-        base = Path(item.base)
-        if item.request_path is not None:
-            req = read_request(Path(item.request_path))
-        else:
-            req = parse_request(item.request or {})
-        pose_into(
-            req,
-            base,
-            Path(options.out) / item.id,
-            _actor_of(req, base),
-            options.formats,
-            options.image_outside_ok,
-        )
+        _pose(item, options)
     except InputError as e:
         failure = Failure.of(item.line, item.id, e)
     except OSError as e:

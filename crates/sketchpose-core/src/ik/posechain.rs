@@ -293,10 +293,6 @@ pub(crate) fn depth_orders(problem: &LimbProblem<'_>, from: &Pose) -> SmallVec<[
     poses
 }
 
-/// Hinge steps scanned for the span [`swivel_onto`] needs, before a golden-section search
-/// refines it.
-const SPAN_STEPS: usize = 16;
-
 /// Moves `p[depth]` onto `target` with `p[pivot]` kept: hinge `pivot` (limit `h`) bent so
 /// that the distance from `p[above]` to `p[depth]` is its distance to `target` (the
 /// nearest within the range), then joint `above` swivelled about the line to `p[pivot]`,
@@ -308,29 +304,37 @@ fn swivel_onto(
     target: &Point3<f64>,
 ) {
     let anchor = link.p[above];
-    let wanted = (target - anchor).norm();
-    let mut miss_at = |angle: f64| {
-        link.locals[pivot] = link.rest[pivot] * UnitQuaternion::from_axis_angle(&h.axis, angle);
-        link.forward_from(pivot);
-        ((link.p[depth] - anchor).norm() - wanted).abs()
-    };
-    let [lo, hi] = h.range;
-    let step = (hi - lo) / SPAN_STEPS as f64;
-    let best = (0..=SPAN_STEPS)
-        .map(|i| lo + step * i as f64)
-        .min_by(|&a, &b| miss_at(a).total_cmp(&miss_at(b)))
-        .expect("the range is sampled");
-    let (mut a, mut b) = ((best - step).max(lo), (best + step).min(hi));
-    let golden = 0.5 * (5f64.sqrt() - 1.0);
-    for _ in 0..24 {
-        let (c, d) = (b - golden * (b - a), a + golden * (b - a));
-        if miss_at(c) < miss_at(d) {
-            b = d;
-        } else {
-            a = c;
-        }
-    }
-    miss_at(0.5 * (a + b));
+    let axis = link.hinge_axis(pivot, &h.axis).into_inner();
+    let now = twist_angle(&(link.rest[pivot].inverse() * link.locals[pivot]), &h.axis);
+    // The span squared after a bend by d: k + a cos d + b sin d (the hinge turns
+    // p[depth] about its axis through p[pivot]).
+    let (c, v) = (link.p[pivot] - anchor, link.p[depth] - link.p[pivot]);
+    let along = axis * axis.dot(&v);
+    let across = v - along;
+    let (k, a, b) = (
+        c.norm_squared() + v.norm_squared() + 2.0 * c.dot(&along),
+        2.0 * c.dot(&across),
+        2.0 * c.dot(&axis.cross(&across)),
+    );
+    let wanted = (target - anchor).norm_squared();
+    let span = |d: f64| k + a * d.cos() + b * d.sin();
+    let phase = b.atan2(a);
+    let spread = ((wanted - k) / a.hypot(b).max(1e-300))
+        .clamp(-1.0, 1.0)
+        .acos();
+    let angle = [phase + spread, phase - spread]
+        .into_iter()
+        .map(|d| wrap_angle(now + wrap_angle(d)))
+        .chain(h.range)
+        .map(|at| clamp_angle(at, h.range))
+        .min_by(|x, y| {
+            (span(x - now) - wanted)
+                .abs()
+                .total_cmp(&(span(y - now) - wanted).abs())
+        })
+        .expect("four candidates");
+    link.locals[pivot] = link.rest[pivot] * UnitQuaternion::from_axis_angle(&h.axis, angle);
+    link.forward_from(pivot);
     let swivel = twist_about(
         &(link.p[pivot] - anchor),
         &(link.p[depth] - anchor),

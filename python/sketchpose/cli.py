@@ -416,12 +416,13 @@ def _eval_sequence(args: argparse.Namespace, clips: list[Path]) -> None:
         _fail(f"output: {out} is a file, not a folder")
     from .sequence import SequenceOptions
 
+    feet = _foot_contact(args)
     rows = run_sequences(
         clips,
         frames,
         args.noise_px[0],
         args.seed,
-        SequenceOptions(depth_band_deg=args.depth_band_deg),
+        SequenceOptions(depth_band_deg=args.depth_band_deg, foot_contact=feet),
         progress=lambda line: print(line, file=sys.stderr, flush=True),
     )
     if not rows:
@@ -443,7 +444,8 @@ def _eval_sequence(args: argparse.Namespace, clips: list[Path]) -> None:
             "",
             f"Each clip's first {frames} frames at 30 fps, one fixed view (30 degrees of yaw, 5 of pitch), "
             f"weak perspective, {args.noise_px[0]:g} px of mark noise (seed {args.seed}), torso+ends+via, "
-            "the clip's own skeleton. The defaults were chosen on "
+            "the clip's own skeleton. Foot skate: the ankles' movement (camera frame) between frames where "
+            "the truth's ankle moves less than 1 cm. The defaults were chosen on "
             + ", ".join(TUNING_CLIPS)
             + "; the others are held out.",
             "",
@@ -478,6 +480,48 @@ def _progress(what: str, total: int | None, quiet: bool) -> Iterator[Any]:
         bar.close()
 
 
+def _foot_contact(args: argparse.Namespace) -> Any:
+    """The ``--foot-*`` options' ``FootContact`` (checked even when off), None without
+    ``--foot-contact``."""
+    from .errors import InputError
+    from .sequence.contact import FootContact
+
+    feet = FootContact(args.foot_speed, args.foot_frames, args.foot_blend)
+    try:
+        feet.check()
+    except InputError as e:
+        _fail(f"--foot-{e.field.removeprefix('foot_')}: {e.problem}")
+    return feet if args.foot_contact else None
+
+
+def _add_foot_contact(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument(
+        "--foot-contact",
+        action="store_true",
+        help=f"{what}plant a foot where its mark stays put: its leg re-posed (two-bone IK inside the "
+        "limits) so the ankle keeps its place over the interval",
+    )
+    p.add_argument(
+        "--foot-speed",
+        type=float,
+        default=VIDEO_FOOT["speed"],
+        help="foot contact: a mark moving less than this many figure sizes (the marks' extent, px) per "
+        "frame is still (default: %(default)s)",
+    )
+    p.add_argument(
+        "--foot-frames",
+        type=int,
+        default=VIDEO_FOOT["frames"],
+        help="foot contact: the fewest still frames that plant a foot (default: %(default)s)",
+    )
+    p.add_argument(
+        "--foot-blend",
+        type=int,
+        default=VIDEO_FOOT["blend"],
+        help="foot contact: frames to ease a planted foot in and out (default: %(default)s)",
+    )
+
+
 def _cmd_video(args: argparse.Namespace) -> None:
     import time
 
@@ -495,6 +539,7 @@ def _cmd_video(args: argparse.Namespace) -> None:
     outputs = parse_outputs(args.outputs or ",".join((*VIDEO_OUTPUTS, *(("overlay",) if pictures else ()))))
     if args.fps is not None and not 0 < args.fps < float("inf"):
         _fail(f"--fps: must be a positive number of frames per second, got {args.fps:g}")
+    feet = _foot_contact(args)
     marks_bytes: bytes | None = None
     frames: Frames | None = None
     if not pictures:
@@ -525,6 +570,7 @@ def _cmd_video(args: argparse.Namespace) -> None:
         workers=args.workers,
         depth_band_deg=args.depth_band_deg,
         depth_flip=args.depth_flip,
+        foot_contact=feet,
     )
     with _progress("posing", len(marked), args.quiet) as bar:
         seq = solve_sequence(actor, marked, options, lambda done, total: bar.update(done - bar.n))
@@ -539,6 +585,12 @@ def _cmd_video(args: argparse.Namespace) -> None:
     )
     seconds = time.perf_counter() - began
     print(f"{len(seq.frames)} frames in {seconds:.2f} s ({len(seq.frames) / seconds:.1f} frames/s)")
+    if feet is not None:
+        before, after = seq.contact_px
+        print(
+            f"foot contact: {len(seq.contacts)} intervals, {sum(c.end - c.start + 1 for c in seq.contacts)} "
+            f"frames planted; the legs' marks reproject {before:.2f} -> {after:.2f} px where planting moved them"
+        )
     for note in notes:
         print(note)
     print(f"wrote {', '.join(str(p) for p in written)}")
@@ -601,6 +653,7 @@ VIDEO_DEFAULTS = {
     "depth_band_deg": 0.0,
     "depth_flip": 3.0,
 }
+VIDEO_FOOT = {"speed": 0.004, "frames": 5, "blend": 3}  # sequence.contact.FootContact's
 VIDEO_OUTPUTS = ("bvh", "glb", "jsonl", "report")  # fps: a marks file's, a folder's
 
 
@@ -676,6 +729,7 @@ def _add_video(sub: Any) -> None:
         default=d.depth_flip,
         help="depth-sign hold: cost of a sign change against a mirrored frame (default: %(default)s)",
     )
+    _add_foot_contact(v, "")
     v.add_argument(
         "--outputs",
         default=None,
@@ -986,6 +1040,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=VIDEO_DEFAULTS["depth_band_deg"],
         help="with --sequence: sketchpose video's --depth-band-deg (default: %(default)s)",
     )
+    _add_foot_contact(m, "with --sequence: a third mode, temporal with its feet planted: ")
     m.add_argument(
         "--noise-px", type=_list_of(float), default=[2.0], help="mark noise in px, e.g. 0,2,5 (default: 2)"
     )

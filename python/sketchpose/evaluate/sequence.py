@@ -15,7 +15,7 @@ import json
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +34,8 @@ from .metrics import pa_mpjpe
 FloatArray = npt.NDArray[np.float64]
 
 __all__ = [
+    "CONTACT_M",
+    "FEET",
     "TUNING_CLIPS",
     "ClipMarks",
     "ClipScore",
@@ -57,6 +59,8 @@ class ClipMarks:
     """actor indices of the joints scored (Human3.6M's 17, as the evaluation scores)"""
     segments: list[tuple[int, int]]
     """the limb segments (upper arm, forearm, thigh, shin) whose depth flips are counted"""
+    ankles: list[int]
+    """actor indices of the ankles, whose sliding on the truth's contact frames is scored"""
 
 
 def clip_marks(
@@ -125,7 +129,8 @@ def clip_marks(
         lines.append(body)
     evaluated = sorted(index[roles[r]] for r in mocap._EVALUATED if r in roles)
     segments = [(index[roles[a]], index[roles[b]]) for a, b in mocap._SEGMENTS if a in roles and b in roles]
-    return ClipMarks(lines, world, actor, evaluated, segments)
+    ankles = [index[roles[r]] for r in ("l_ankle", "r_ankle") if r in roles]
+    return ClipMarks(lines, world, actor, evaluated, segments, ankles)
 
 
 def write_marks(lines: list[dict[str, Any]], path: Path) -> Path:
@@ -143,6 +148,29 @@ class Scores:
     """segment depth signs that change between consecutive frames while the truth's do not,
     over the segment-frame pairs counted (segments out of the image plane by more than the
     evaluation's ``FLIP_MIN_DEG`` in both frames of the truth)"""
+    foot_skate_mm: float
+    """the ankles' mean movement (mm/frame, in the camera's frame) between consecutive
+    frames where the truth's ankle moves less than ``CONTACT_M``: a planted foot's sliding"""
+    truth_skate_mm: float
+    """the truth's own on those frames"""
+
+
+CONTACT_M = 0.01
+"""An ankle of the truth moving less than this between frames (30 cm/s at 30 fps) is on
+the ground."""
+
+
+def _skate(positions: FloatArray, clip: ClipMarks) -> tuple[float, float]:
+    """(ours, the truth's) mean ankle movement over the truth's contact frame pairs (mm)."""
+    ours, truth = [], []
+    for a in clip.ankles:
+        step_t = np.linalg.norm(np.diff(clip.truth[:, a], axis=0), axis=-1)
+        on = step_t < CONTACT_M
+        ours.extend(np.linalg.norm(np.diff(positions[:, a], axis=0), axis=-1)[on])
+        truth.extend(step_t[on])
+    if not ours:
+        return math.nan, math.nan
+    return 1000 * float(np.mean(ours)), 1000 * float(np.mean(truth))
 
 
 def score(positions: FloatArray, clip: ClipMarks) -> Scores:
@@ -163,7 +191,7 @@ def score(positions: FloatArray, clip: ClipMarks) -> Scores:
         ok = out[1:] & out[:-1] & (np.sign(dz_t[1:]) == np.sign(dz_t[:-1]))
         counted += int(ok.sum())
         flips += int((ok & (np.sign(dz[1:]) != np.sign(dz[:-1]))).sum())
-    return Scores(1000 * pa, 1000 * acc, flips / counted if counted else 0.0)
+    return Scores(1000 * pa, 1000 * acc, flips / counted if counted else 0.0, *_skate(positions, clip))
 
 
 @dataclass
@@ -174,6 +202,16 @@ class ClipScore:
     temporal: Scores
     seconds: dict[str, float]
     """solve time of each mode"""
+    feet: Scores | None = None
+    """temporal with the feet planted (``SequenceOptions.foot_contact``), where it was on"""
+
+    def modes(self) -> list[tuple[str, Scores]]:
+        rows = [("per-frame", self.per_frame), ("temporal", self.temporal)]
+        return rows + ([] if self.feet is None else [(FEET, self.feet)])
+
+
+FEET = "temporal+feet"
+"""The mode name of temporal posing with foot contact."""
 
 
 def run_sequences(
@@ -195,24 +233,31 @@ def run_sequences(
             continue
         marked = parse_marks([json.dumps(line) for line in clip.lines])
         scores, seconds = [], {}
-        for mode, opts in (("per-frame", frame_by_frame(options)), ("temporal", options)):
+        modes = [("per-frame", frame_by_frame(options)), ("temporal", replace(options, foot_contact=None))]
+        if options.foot_contact is not None:
+            modes.append((FEET, options))
+        for mode, opts in modes:
             began = time.perf_counter()
             seq = solve_sequence(clip.actor, marked, opts)
             seconds[mode] = time.perf_counter() - began
             scores.append(score(np.array([f.positions for f in seq.frames]), clip))
-        out.append(ClipScore(path.stem, len(marked), scores[0], scores[1], seconds))
+        out.append(ClipScore(path.stem, len(marked), scores[0], scores[1], seconds, *scores[2:]))
         progress(f"{path.stem}: {len(marked)} frames")
     return out
 
 
 def overall(rows: list[ClipScore], mode: str) -> Scores:
     """Frame-weighted means over clips (flip rate: weighted by frames too)."""
-    n = sum(r.frames for r in rows)
-    got = [(r.frames, r.per_frame if mode == "per-frame" else r.temporal) for r in rows]
+    got = [(r.frames, dict(r.modes())[mode]) for r in rows]
+    n = sum(k for k, _ in got)
+    skating = [(k, s) for k, s in got if not math.isnan(s.foot_skate_mm)]
+    m = sum(k for k, _ in skating)
     return Scores(
         sum(k * s.pa_mpjpe_mm for k, s in got) / n,
         sum(k * s.accel_error_mm for k, s in got) / n,
         sum(k * s.flip_rate for k, s in got) / n,
+        sum(k * s.foot_skate_mm for k, s in skating) / m if m else math.nan,
+        sum(k * s.truth_skate_mm for k, s in skating) / m if m else math.nan,
     )
 
 
@@ -223,24 +268,23 @@ TUNING_CLIPS = ("cmu_jumping_jacks_excerpt_30fps", "12_03_walk")
 def sequence_table(rows: list[ClipScore]) -> str:
     """The per-clip and overall table (markdown): all clips, then the held-out ones."""
     lines = [
-        "| clip | frames | mode | PA-MPJPE (mm) | accel (mm/frame²) | flip rate | frames/s |",
-        "|---|---:|---|---:|---:|---:|---:|",
+        "| clip | frames | mode | PA-MPJPE (mm) | accel (mm/frame²) | flip rate | foot skate, ours / truth "
+        "(mm/frame) | frames/s |",
+        "|---|---:|---|---:|---:|---:|---:|---:|",
     ]
+    row = lambda s: (  # noqa: E731
+        f"{s.pa_mpjpe_mm:.1f} | {s.accel_error_mm:.2f} | {100 * s.flip_rate:.2f} % | "
+        f"{s.foot_skate_mm:.1f} / {s.truth_skate_mm:.1f}"
+    )
     for r in rows:
-        for mode, s in (("per-frame", r.per_frame), ("temporal", r.temporal)):
-            lines.append(
-                f"| {r.clip} | {r.frames} | {mode} | {s.pa_mpjpe_mm:.1f} | {s.accel_error_mm:.2f} | "
-                f"{100 * s.flip_rate:.2f} % | {r.frames / r.seconds[mode]:.0f} |"
-            )
+        for mode, s in r.modes():
+            lines.append(f"| {r.clip} | {r.frames} | {mode} | {row(s)} | {r.frames / r.seconds[mode]:.0f} |")
+    tuning = [r for r in rows if r.clip in TUNING_CLIPS]
     held_out = [r for r in rows if r.clip not in TUNING_CLIPS]
-    for name, group in (("**all**", rows), ("**held out**", held_out)):
+    for name, group in (("**all**", rows), ("**tuning**", tuning), ("**held out**", held_out)):
         if not group:
             continue
         n = sum(r.frames for r in group)
-        for mode in ("per-frame", "temporal"):
-            s = overall(group, mode)
-            lines.append(
-                f"| {name} | {n} | {mode} | {s.pa_mpjpe_mm:.1f} | {s.accel_error_mm:.2f} | "
-                f"{100 * s.flip_rate:.2f} % | |"
-            )
+        for mode, _ in group[0].modes():
+            lines.append(f"| {name} | {n} | {mode} | {row(overall(group, mode))} | |")
     return "\n".join(lines) + "\n"

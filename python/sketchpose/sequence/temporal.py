@@ -17,6 +17,8 @@
    its depth follows the image scale, ``z = z_solved + depth_m * (1 - s_ref / s)`` with
    ``s_ref`` the sequence's median pixels per metre (a figure half as large is twice as far
    from a camera ``depth_m`` away).
+6. Optionally (``foot_contact``) each foot whose mark stays put is planted: the leg
+   re-posed by a two-bone IK over the interval (``contact.py``), the pelvis unchanged.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from ..api import pose_frames
 from ..errors import InputError
 from ..request import PoseRequest
 from ..result import Limb, LimbSolution, PoseResult, Solution
+from .contact import Contact, FootContact, legs_of, plant_feet
 from .depth import hold_depth_signs
 from .filters import OneEuro, one_euro, smooth_quaternions
 from .marks import Key, MarkedFrames, marks_of
@@ -100,6 +103,8 @@ class SequenceOptions:
     """weak perspective: the camera's distance at the median scale"""
     workers: int = 2
     """solver threads (the core runs a chunk of frames without the GIL)"""
+    foot_contact: FootContact | None = None
+    """feet planted where their marks stay put (``contact.py``); None: off"""
 
 
 @dataclass(slots=True)
@@ -135,6 +140,11 @@ class SequenceResult:
     mark_keys: list[Key]
     marks: FloatArray
     """(frames, len(mark_keys), 2): the marks posed (smoothed), NaN where a frame has none"""
+    contacts: list[Contact] = field(default_factory=list)
+    """the feet planted (``SequenceOptions.foot_contact``)"""
+    contact_px: tuple[float, float] = (math.nan, math.nan)
+    """the legs' marks' (knees, ankles) mean reprojection error over the frames the
+    planting moved, before and after it (px)"""
 
 
 def _smoothed_marks(
@@ -427,6 +437,26 @@ def _scores(
     }
 
 
+def _marks_px(
+    actor: Actor,
+    results: list[PoseResult],
+    local: FloatArray,
+    roots: FloatArray,
+    marks: FloatArray,
+    columns: dict[int, int],
+    frames: list[int],
+) -> float:
+    """The mean distance (px) of the marks ``columns`` (column -> joint) from their joints
+    projected by each frame's view, over ``frames``."""
+    misses = []
+    for t in frames:
+        positions = actor.forward(local[t], None, roots[t])[0]
+        for c, j in columns.items():
+            if not np.isnan(marks[t, c, 0]):
+                misses.append(np.linalg.norm(results[t].orientation.project(positions[[j]])[0] - marks[t, c]))
+    return float(np.mean(misses)) if misses else math.nan
+
+
 def solve_sequence(
     actor: Actor,
     marked: MarkedFrames,
@@ -437,6 +467,8 @@ def solve_sequence(
     options = options or SequenceOptions()
     if not (options.fps > 0 and math.isfinite(options.fps)):
         raise InputError("fps", f"must be a positive number, got {options.fps}")
+    if options.foot_contact is not None:
+        options.foot_contact.check()
     seconds: dict[str, float] = {}
     start = time.perf_counter()
     requests = list(marked.requests)
@@ -487,6 +519,19 @@ def solve_sequence(
             actor, local, root - offset0, list(chains.values()), options.depth_band_deg, options.depth_flip
         )
     offset = np.asarray(actor.joints[0]["offset"], dtype=np.float64)
+    contacts: list[Contact] = []
+    contact_px = (math.nan, math.nan)
+    if options.temporal and options.foot_contact is not None:
+        legs = legs_of(actor, [k[-1] for k in keys])
+        before = local
+        local, contacts = plant_feet(actor, local, root - offset, smoothed, legs, options.foot_contact)
+        moved = [t for t in range(len(local)) if not np.array_equal(before[t], local[t])]
+        leg_joints = {actor.names[j] for leg in legs for j in (leg.knee, leg.ankle)}
+        columns = {c: actor.index(k[-1]) for c, k in enumerate(keys) if k[0] != "orient" and k[-1] in leg_joints}
+        contact_px = (
+            _marks_px(actor, results, before, root - offset, smoothed, columns, moved),
+            _marks_px(actor, results, local, root - offset, smoothed, columns, moved),
+        )
     frames = []
     for t, (r, v, p) in enumerate(zip(results, views, picks, strict=True)):
         positions, world = actor.forward(local[t], None, root[t] - offset)
@@ -506,7 +551,7 @@ def solve_sequence(
             )
         )
     seconds["smooth"] = time.perf_counter() - start
-    return SequenceResult(actor, options, frames, cost, seconds, raw, keys, smoothed)
+    return SequenceResult(actor, options, frames, cost, seconds, raw, keys, smoothed, contacts, contact_px)
 
 
 def frame_by_frame(options: SequenceOptions) -> SequenceOptions:

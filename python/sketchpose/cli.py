@@ -486,7 +486,7 @@ def _foot_contact(args: argparse.Namespace) -> Any:
     from .errors import InputError
     from .sequence.contact import FootContact
 
-    feet = FootContact(args.foot_speed, args.foot_frames, args.foot_blend)
+    feet = FootContact(args.foot_speed, args.foot_frames, args.foot_blend, not args.foot_keep_root)
     try:
         feet.check()
     except InputError as e:
@@ -519,6 +519,12 @@ def _add_foot_contact(p: argparse.ArgumentParser, what: str) -> None:
         type=int,
         default=VIDEO_FOOT["blend"],
         help="foot contact: frames to ease a planted foot in and out (default: %(default)s)",
+    )
+    p.add_argument(
+        "--foot-keep-root",
+        action="store_true",
+        help="foot contact, weak perspective: leave the root's depth as solved (by default it follows "
+        "the planted feet, as no mark shows it) and only re-pose the legs",
     )
 
 

@@ -47,6 +47,9 @@ class FootContact:
     """the fewest consecutive still frames that make a contact"""
     blend: int = 3
     """frames over which a planted foot eases in and out"""
+    root_depth: bool = True
+    """weak perspective: the root's depth (which no mark shows) follows the planted feet
+    before the legs are re-posed, so that a foot on the ground carries the body in depth"""
 
     def check(self) -> None:
         if not (self.speed > 0 and np.isfinite(self.speed)):
@@ -201,6 +204,35 @@ def _reach(actor: Actor, local: FloatArray, root: FloatArray, leg: Leg, goal: Fl
     return better if np.linalg.norm(miss(fit.x)) < np.linalg.norm(miss(np.zeros(6))) else out
 
 
+def _weights(n: int, intervals: list[tuple[int, int]], blend: int) -> FloatArray:
+    """``(intervals, n)``: 1 inside each interval, falling linearly to 0 over ``blend``
+    frames on either side."""
+    out = np.zeros((len(intervals), n))
+    for i, (s, e) in enumerate(intervals):
+        out[i, s : e + 1] = 1.0
+        for k in range(1, blend + 1):
+            for t in (s - k, e + k):
+                if 0 <= t < n:
+                    out[i, t] = max(out[i, t], 1.0 - k / (blend + 1))
+    return out
+
+
+def _carried(ankles: list[FloatArray], stance: list[FloatArray]) -> FloatArray:
+    """``(n,)``: the root's depth shift under which each leg's ankle ``(n, 3)`` keeps its
+    depth while it stands (``stance`` ``(n,)`` weights): between frames the root moves by
+    the standing ankles' (weighted) depth change, backwards; with no foot down, not at all.
+    Zero on average."""
+    n = len(ankles[0])
+    step = np.zeros(max(n - 1, 0))
+    held = np.zeros_like(step)
+    for ankle, w in zip(ankles, stance, strict=True):
+        on = np.minimum(w[:-1], w[1:])
+        step -= on * np.diff(ankle[:, 2])
+        held += on
+    shift = np.concatenate([[0.0], np.cumsum(step / np.maximum(held, 1.0))])
+    return np.asarray(shift - shift.mean())
+
+
 def plant_feet(
     actor: Actor,
     local: FloatArray,
@@ -208,34 +240,29 @@ def plant_feet(
     marks: FloatArray,
     legs: Sequence[Leg],
     options: FootContact,
-) -> tuple[FloatArray, list[Contact]]:
-    """The poses ``local`` ``(frames, joints, 4)`` (root placements ``roots``) with each
+    weak: bool,
+) -> tuple[FloatArray, FloatArray, list[Contact]]:
+    """The poses ``local`` ``(frames, joints, 4)`` and root placements ``roots`` with each
     leg's foot planted over its contact intervals found in ``marks`` ``(frames, marks,
-    2)`` (see the module's doc), and those intervals."""
+    2)`` (see the module's doc; ``weak``: under weak perspective, where the root's depth
+    may follow the feet), and those intervals."""
     out = np.array(local, dtype=np.float64)
+    roots = np.array(roots, dtype=np.float64)
     n = len(out)
     threshold = options.speed * figure_size_px(marks)
+    found = [(leg, contact_intervals(marks[:, leg.mark], threshold, options.frames)) for leg in legs]
+    found = [(leg, intervals) for leg, intervals in found if intervals]
+    if weak and options.root_depth and found:
+        ankles = [np.array([actor.forward(out[t], None, roots[t])[0][leg.ankle] for t in range(n)]) for leg, _ in found]
+        stance = [_weights(n, intervals, options.blend).max(axis=0) for _, intervals in found]
+        roots[:, 2] += _carried(ankles, stance)
     contacts: list[Contact] = []
-    for leg in legs:
-        intervals = contact_intervals(marks[:, leg.mark], threshold, options.frames)
-        if not intervals:
-            continue
+    for leg, intervals in found:
         ankle = np.array([actor.forward(out[t], None, roots[t])[0][leg.ankle] for t in range(n)])
-        weight = np.zeros(n)
-        pull = np.zeros((n, 3))  # the weighted sum of the goals that pull on each frame
-        places = []
-        for s, e in intervals:
-            place = ankle[s : e + 1].mean(axis=0)
-            places.append(place)
-            w = np.zeros(n)
-            w[s : e + 1] = 1.0
-            for k in range(1, options.blend + 1):
-                ramp = 1.0 - k / (options.blend + 1)
-                for t in (s - k, e + k):
-                    if 0 <= t < n:
-                        w[t] = max(w[t], ramp)
-            weight += w
-            pull += w[:, None] * place
+        places = [ankle[s : e + 1].mean(axis=0) for s, e in intervals]
+        each = _weights(n, intervals, options.blend)
+        weight = each.sum(axis=0)
+        pull = each.T @ np.array(places)  # the weighted sum of the goals that pull on each frame
         inside = np.zeros(n, dtype=bool)
         for s, e in intervals:
             inside[s : e + 1] = True
@@ -251,4 +278,4 @@ def plant_feet(
             misses[t] = np.linalg.norm(actor.forward(out[t], None, roots[t])[0][leg.ankle] - goal)
         for (s, e), p in zip(intervals, places, strict=True):
             contacts.append(Contact(leg.side, s, e, tuple(float(v) for v in p), float(misses[s : e + 1].max())))
-    return out, contacts
+    return out, roots, contacts

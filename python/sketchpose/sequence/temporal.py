@@ -523,13 +523,17 @@ def solve_sequence(
     contact_px = (math.nan, math.nan)
     if options.temporal and options.foot_contact is not None:
         legs = legs_of(actor, [k[-1] for k in keys])
-        before = local
-        local, contacts = plant_feet(actor, local, root - offset, smoothed, legs, options.foot_contact)
+        before, placed = local, root
+        weak = all(r.orientation.scale_px_per_m is not None for r in results)
+        local, root, contacts = plant_feet(
+            actor, local, root - offset, smoothed, legs, options.foot_contact, weak
+        )
+        root += offset
         moved = [t for t in range(len(local)) if not np.array_equal(before[t], local[t])]
         leg_joints = {actor.names[j] for leg in legs for j in (leg.knee, leg.ankle)}
         columns = {c: actor.index(k[-1]) for c, k in enumerate(keys) if k[0] != "orient" and k[-1] in leg_joints}
         contact_px = (
-            _marks_px(actor, results, before, root - offset, smoothed, columns, moved),
+            _marks_px(actor, results, before, placed - offset, smoothed, columns, moved),
             _marks_px(actor, results, local, root - offset, smoothed, columns, moved),
         )
     frames = []

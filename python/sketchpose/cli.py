@@ -659,7 +659,7 @@ VIDEO_DEFAULTS = {
     "depth_band_deg": 0.0,
     "depth_flip": 3.0,
 }
-VIDEO_FOOT = {"speed": 0.004, "frames": 5, "blend": 3}  # sequence.contact.FootContact's
+VIDEO_FOOT = {"speed": 0.008, "frames": 5, "blend": 3}  # sequence.contact.FootContact's
 VIDEO_OUTPUTS = ("bvh", "glb", "jsonl", "report")  # fps: a marks file's, a folder's
 
 

@@ -1,9 +1,9 @@
 """Foot contact: where a foot's mark stays put, the foot stays planted.
 
-1. **Intervals.** A foot's mark (the ankle's, a target or a via mark) is still in a frame
-   when it moves less than ``speed`` times the figure's size in pixels (the median over
-   frames of the marks' larger extent) to both neighbouring frames; a run of at least
-   ``frames`` still frames is a contact interval.
+1. **Intervals.** A foot's mark (the ankle's, a target or a via mark) is still between
+   two frames when it moves less than ``speed`` times the figure's size in pixels (the
+   median over frames of the marks' larger extent); at least ``frames`` frames joined by
+   still steps are a contact interval.
 2. **Where.** Over an interval the ankle is held at its mean 3D position over the
    interval's frames; for ``blend`` frames on either side it is drawn towards that place
    by a weight that falls linearly to 0, so the foot eases in and out without a pop.
@@ -41,7 +41,7 @@ FloatArray = npt.NDArray[np.float64]
 class FootContact:
     """The foot-contact step's thresholds (``sketchpose video --foot-contact``)."""
 
-    speed: float = 0.004
+    speed: float = 0.008
     """a foot's mark is still below this many figure sizes per frame"""
     frames: int = 5
     """the fewest consecutive still frames that make a contact"""
@@ -106,26 +106,22 @@ def figure_size_px(marks: FloatArray) -> float:
 
 def contact_intervals(track: FloatArray, threshold_px: float, frames: int) -> list[tuple[int, int]]:
     """Runs (first, last frame) of at least ``frames`` frames in which the mark
-    ``track`` ``(frames, 2)`` moves less than ``threshold_px`` to both neighbours."""
+    ``track`` ``(frames, 2)`` moves less than ``threshold_px`` from each frame to the
+    next (a frame without the mark breaks a run)."""
     step = np.linalg.norm(np.diff(track, axis=0), axis=-1)
-    step = np.where(np.isnan(step), np.inf, step)
-    moving = np.concatenate([[np.inf], step]) if len(track) else np.zeros(0)
-    still = np.maximum(moving, np.concatenate([step, [np.inf]])) < threshold_px
-    if len(track) >= 2:  # the ends have one neighbour each
-        still[0] = step[0] < threshold_px
-        still[-1] = step[-1] < threshold_px
+    still = np.where(np.isnan(step), False, step < threshold_px)
     out = []
     t = 0
     while t < len(still):
-        if still[t]:
-            u = t
-            while u + 1 < len(still) and still[u + 1]:
-                u += 1
-            if u - t + 1 >= frames:
-                out.append((t, u))
-            t = u + 1
-        else:
+        if not still[t]:
             t += 1
+            continue
+        u = t
+        while u + 1 < len(still) and still[u + 1]:
+            u += 1
+        if u - t + 2 >= frames:  # steps t..u join frames t..u + 1
+            out.append((t, u + 1))
+        t = u + 1
     return out
 
 

@@ -593,9 +593,10 @@ def _cmd_video(args: argparse.Namespace) -> None:
     print(f"{len(seq.frames)} frames in {seconds:.2f} s ({len(seq.frames) / seconds:.1f} frames/s)")
     if feet is not None:
         before, after = seq.contact_px
+        planted = sum(c.end - c.start + 1 for c in seq.contacts)
         print(
-            f"foot contact: {len(seq.contacts)} intervals, {sum(c.end - c.start + 1 for c in seq.contacts)} "
-            f"frames planted; the legs' marks reproject {before:.2f} -> {after:.2f} px where planting moved them"
+            f"foot contact: {len(seq.contacts)} intervals, {planted} frames planted; the legs' marks "
+            f"reproject {before:.2f} -> {after:.2f} px where planting moved them"
         )
     for note in notes:
         print(note)

@@ -53,11 +53,15 @@ def _lines(still_left: bool) -> list[str]:
             _turn(actor, local, "LeftUpLeg", [0.0, 0.0, 0.5 + 0.5 * phase])
         local = np.asarray(_native.project_limits(actor.skeleton, local))
         positions, _ = actor.forward(local, None, None)
-        xy = {n: [500.0 + 300.0 * p[0], 900.0 - 300.0 * p[1]] for n, p in zip(actor.names, positions, strict=True)}
+        xy = {
+            n: [500.0 + 300.0 * p[0], 900.0 - 300.0 * p[1]]
+            for n, p in zip(actor.names, positions, strict=True)
+        }
         body = {
             "orient": [{"joint": j, "xy": xy[j]} for j in ORIENT],
             "targets": [
-                {"joint": j, "xy": xy[j], "via": [{"joint": v, "xy": xy[v]} for v in via]} for j, via in TARGETS
+                {"joint": j, "xy": xy[j], "via": [{"joint": v, "xy": xy[v]} for v in via]}
+                for j, via in TARGETS
             ],
         }
         if t == 0:
@@ -73,7 +77,9 @@ def _lines(still_left: bool) -> list[str]:
 
 
 def _solve(still_left: bool, feet: FootContact | None):
-    return solve_sequence(Actor.default(), parse_marks(_lines(still_left)), SequenceOptions(foot_contact=feet))
+    return solve_sequence(
+        Actor.default(), parse_marks(_lines(still_left)), SequenceOptions(foot_contact=feet)
+    )
 
 
 def _inside_limits(actor: Actor, local: np.ndarray, joints: list[int]) -> bool:
@@ -133,7 +139,7 @@ def test_the_cli_defaults_are_the_library_s() -> None:
     from sketchpose import cli
 
     d = FootContact()
-    assert cli.VIDEO_FOOT == {"speed": d.speed, "frames": d.frames, "blend": d.blend}
+    assert {"speed": d.speed, "frames": d.frames, "blend": d.blend} == cli.VIDEO_FOOT
     assert SequenceOptions().foot_contact is None  # off by default
 
 
@@ -146,7 +152,18 @@ def test_bad_foot_options_exit_2_with_one_line(tmp_path: Path, option: str, valu
     marks = tmp_path / "marks.jsonl"
     marks.write_text("\n".join(_lines(True)[:4]) + "\n")
     run = subprocess.run(
-        [sys.executable, "-m", "sketchpose", "video", str(marks), "-o", "out", "--foot-contact", option, value],
+        [
+            sys.executable,
+            "-m",
+            "sketchpose",
+            "video",
+            str(marks),
+            "-o",
+            "out",
+            "--foot-contact",
+            option,
+            value,
+        ],
         cwd=tmp_path,
         capture_output=True,
         text=True,
@@ -165,4 +182,3 @@ def test_the_video_command_plants_feet(tmp_path: Path) -> None:
     run = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stderr
     assert "foot contact: " in run.stdout and (tmp_path / "out" / "animation.bvh").is_file()
-

@@ -167,7 +167,9 @@ def _two_bone(actor: Actor, local: FloatArray, root: FloatArray, leg: Leg, goal:
     _turned(out, world[parents[leg.hip]], leg.hip, Rotation.from_rotvec(u * swivel) * aim)
     foot = world[leg.ankle]  # before the leg moved: its world rotation is kept
     _, moved = actor.forward(out, None, root)
-    out[leg.ankle] = (Rotation.from_quat(moved[parents[leg.ankle]]).inv() * Rotation.from_quat(foot)).as_quat()
+    out[leg.ankle] = (
+        Rotation.from_quat(moved[parents[leg.ankle]]).inv() * Rotation.from_quat(foot)
+    ).as_quat()
     return out
 
 
@@ -249,7 +251,10 @@ def plant_feet(
     found = [(leg, contact_intervals(marks[:, leg.mark], threshold, options.frames)) for leg in legs]
     found = [(leg, intervals) for leg, intervals in found if intervals]
     if weak and options.root_depth and found:
-        ankles = [np.array([actor.forward(out[t], None, roots[t])[0][leg.ankle] for t in range(n)]) for leg, _ in found]
+        ankles = [
+            np.array([actor.forward(out[t], None, roots[t])[0][leg.ankle] for t in range(n)])
+            for leg, _ in found
+        ]
         stance = [_weights(n, intervals, options.blend).max(axis=0) for _, intervals in found]
         roots[:, 2] += _carried(ankles, stance)
     contacts: list[Contact] = []
@@ -273,5 +278,7 @@ def plant_feet(
             out[t] = _reach(actor, out[t], roots[t], leg, goal)
             misses[t] = np.linalg.norm(actor.forward(out[t], None, roots[t])[0][leg.ankle] - goal)
         for (s, e), p in zip(intervals, places, strict=True):
-            contacts.append(Contact(leg.side, s, e, tuple(float(v) for v in p), float(misses[s : e + 1].max())))
+            contacts.append(
+                Contact(leg.side, s, e, tuple(float(v) for v in p), float(misses[s : e + 1].max()))
+            )
     return out, roots, contacts

@@ -531,7 +531,9 @@ def solve_sequence(
         root += offset
         moved = [t for t in range(len(local)) if not np.array_equal(before[t], local[t])]
         leg_joints = {actor.names[j] for leg in legs for j in (leg.knee, leg.ankle)}
-        columns = {c: actor.index(k[-1]) for c, k in enumerate(keys) if k[0] != "orient" and k[-1] in leg_joints}
+        columns = {
+            c: actor.index(k[-1]) for c, k in enumerate(keys) if k[0] != "orient" and k[-1] in leg_joints
+        }
         contact_px = (
             _marks_px(actor, results, before, placed - offset, smoothed, columns, moved),
             _marks_px(actor, results, local, root - offset, smoothed, columns, moved),

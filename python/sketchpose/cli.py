@@ -572,6 +572,7 @@ def _cmd_video(args: argparse.Namespace) -> None:
         root=OneEuro(args.root_cutoff, args.root_beta, two_way=True),
         views=args.views,
         temporal=not args.frame_by_frame,
+        unswap=not args.keep_sides,
         depth_m=args.depth_m,
         workers=args.workers,
         depth_band_deg=args.depth_band_deg,
@@ -683,6 +684,12 @@ def _add_video(sub: Any) -> None:
     v.add_argument("--start", type=int, default=0, help="first frame, at --fps (default: %(default)s)")
     v.add_argument("--end", type=int, default=None, help="frame to stop before (default: the last + 1)")
     v.add_argument("--frame-by-frame", action="store_true", help="each frame on its own, nothing smoothed")
+    v.add_argument(
+        "--keep-sides",
+        action="store_true",
+        help="keep every frame's left and right labels as given (by default a frame whose marks fit the "
+        "frames around it better with left and right swapped, a detector's slip, is renamed)",
+    )
     v.add_argument(
         "--views", type=int, choices=(1, 2), default=d.views, help="views per frame (default: %(default)s)"
     )

@@ -23,7 +23,16 @@ import numpy as np
 from ..errors import InputError
 from ..request import PoseRequest, parse_request
 
-__all__ = ["MAX_FRAMES", "Key", "MarkedFrames", "frame_request", "marks_of", "parse_marks", "read_marks"]
+__all__ = [
+    "MAX_FRAMES",
+    "Key",
+    "MarkedFrames",
+    "fill_frames",
+    "frame_request",
+    "marks_of",
+    "parse_marks",
+    "read_marks",
+]
 
 MAX_FRAMES = 1_000_000
 """The most frames a marks file may hold (an hour at 240 fps and more)."""
@@ -149,7 +158,7 @@ def parse_marks(lines: Sequence[str | bytes], actor: str | None = None) -> Marke
             header = keyframes[n - 1]
     if header is None:
         raise InputError("marks", "no frame has marks: at least one line needs orient (five marks or more)")
-    requests, interpolated = _fill(header, keyframes, len(lines))
+    requests, interpolated = fill_frames(header, keyframes, len(lines))
     return MarkedFrames(header, requests, interpolated)
 
 
@@ -178,7 +187,7 @@ def _first_line(data: dict[str, Any], n: int, actor: str | None) -> tuple[dict[s
     return data, {k: v for k, v in data.items() if k in _SHARED_KEYS}
 
 
-def _fill(
+def fill_frames(
     header: PoseRequest, keyframes: dict[int, PoseRequest], frames: int
 ) -> tuple[list[PoseRequest], list[bool]]:
     """Every frame's request: a keyframe's own, else interpolated between the keyframes

@@ -7,10 +7,11 @@ sees the old set or the new one, whole; files of an old set that the new one lac
 The BVH is in the rig's own hierarchy and channel layout when the actor came from a BVH
 file (as ``rigs.export.export_bvh`` writes one frame), otherwise the default actor's
 (centimetres, its zero pose the rest pose). ``result.jsonl`` holds one line per frame:
-``{"frame", "interpolated", "view", "limbs", "response"}``, ``response`` a response v1 in
-the chosen view whose only solution is the final (smoothed) pose, scored as the core
-scores the full-body solution of the chosen limb solutions; ``view`` and ``limbs`` (each
-target's limb solution, its rank) say which alternative was chosen.
+``{"frame", "interpolated", "swapped", "view", "limbs", "response"}``, ``response`` a
+response v1 in the chosen view whose only solution is the final (smoothed) pose, scored as
+the core scores the full-body solution of the chosen limb solutions; ``view`` and ``limbs``
+(each target's limb solution, its rank) say which alternative was chosen, ``swapped``
+whether the frame's left and right labels were swapped back (``swap.py``).
 """
 
 from __future__ import annotations
@@ -150,6 +151,7 @@ def frame_json(seq: SequenceResult, f: FrameResult) -> dict[str, Any]:
     return {
         "frame": f.frame,
         "interpolated": f.interpolated,
+        "swapped": f.swapped,
         "view": f.view,
         "limbs": f.limbs,
         "response": body,
@@ -180,7 +182,8 @@ def report_md(seq: SequenceResult, source: str, seconds: float | None = None) ->
         "# sketchpose video",
         "",
         f"- input: `{source}`, {n} frames at {o.fps:g} fps "
-        f"({sum(f.interpolated for f in seq.frames)} interpolated), actor `{seq.actor.name}`",
+        f"({sum(f.interpolated for f in seq.frames)} interpolated, "
+        f"{sum(f.swapped for f in seq.frames)} with left and right swapped back), actor `{seq.actor.name}`",
         f"- mode: {'temporal' if o.temporal else 'frame by frame'}, {o.views} view(s) per frame",
         f"- weights: fit {w.fit:g}/px, work {w.work:g}/J, rank {w.rank:g}, view {w.view:g}, "
         f"motion {w.motion:g}/cm (total cost {seq.cost:.1f})",

@@ -1,6 +1,8 @@
 """A sequence of marked frames posed as one coherent, smooth motion.
 
-1. The marks are smoothed over time (One-Euro, ``SequenceOptions.marks``).
+1. Frames whose left and right labels are swapped (a detector's slip) are renamed
+   (``swap.py``, ``SequenceOptions.unswap``); the marks are smoothed over time (One-Euro,
+   ``SequenceOptions.marks``).
 2. Every frame is solved on its own in each view the marks allow (the chosen orientation
    and its depth mirror, ``views``), each giving its ranked full-body solutions. The core
    takes no start pose, so there is no warm start: the frames are independent, and are
@@ -43,6 +45,7 @@ from .contact import Contact, FootContact, legs_of, plant_feet
 from .depth import hold_depth_signs
 from .filters import OneEuro, one_euro, smooth_quaternions
 from .marks import Key, MarkedFrames, marks_of
+from .swap import unswap
 from .viterbi import viterbi
 
 __all__ = ["FrameResult", "SequenceOptions", "SequenceResult", "Weights", "solve_sequence"]
@@ -101,6 +104,8 @@ class SequenceOptions:
     (``|sin| / sin(depth_band_deg)``)"""
     depth_m: float = 4.0
     """weak perspective: the camera's distance at the median scale"""
+    unswap: bool = True
+    """rename the marks of frames whose left and right labels are swapped (``swap.py``)"""
     workers: int = 2
     """solver threads (the core runs a chunk of frames without the GIL)"""
     foot_contact: FootContact | None = None
@@ -125,6 +130,8 @@ class FrameResult:
     local_rotations: FloatArray
     world_rotations: FloatArray
     positions: FloatArray
+    swapped: bool = False
+    """its marks' left and right labels were swapped, and are renamed in ``request``"""
 
 
 @dataclass
@@ -471,6 +478,9 @@ def solve_sequence(
         options.foot_contact.check()
     seconds: dict[str, float] = {}
     start = time.perf_counter()
+    swapped = [False] * len(marked)
+    if options.unswap:
+        marked, swapped = unswap(actor, marked)
     requests = list(marked.requests)
     keys, smoothed, marks = _smoothed_marks(marked, options)
     seconds["marks"] = time.perf_counter() - start
@@ -554,6 +564,7 @@ def solve_sequence(
                 local[t],
                 world,
                 positions,
+                swapped[t],
             )
         )
     seconds["smooth"] = time.perf_counter() - start

@@ -779,15 +779,7 @@ def _cmd_detect(args: argparse.Namespace) -> None:
     out = Path(args.output) if args.output else None
     image = Path(args.image).resolve()
     where = image if out is None else Path(os.path.relpath(image, out.resolve().parent))
-    doc = {
-        "request": marks.request(image_path=where.as_posix()),
-        "confidence": marks.confidences(),
-        "person": marks.person,
-        "people": marks.people,
-        "face_sites": marks.face_sites,
-        "notes": list(marks.notes),
-        "mirrored": marks.mirrored().request(image_path=where.as_posix()),
-    }
+    doc = marks.document(where.as_posix())
     if out is None:
         print(json.dumps(doc, indent=2))
         return

@@ -151,6 +151,20 @@ class Marks:
             tuple(swap_site(m) for m in self.face),
         )  # fmt: skip
 
+    def document(self, image_path: str | None = None) -> dict[str, Any]:
+        """What ``sketchpose detect`` writes (and ``POST /api/detect`` answers): the request,
+        each mark's confidence, the person picked and how many were found, the face sites,
+        the notes, and the request of the mirrored labelling."""
+        return {
+            "request": self.request(image_path=image_path),
+            "confidence": self.confidences(),
+            "person": self.person,
+            "people": self.people,
+            "face_sites": self.face_sites,
+            "notes": list(self.notes),
+            "mirrored": self.mirrored().request(image_path=image_path),
+        }
+
     def request(
         self, actor: str = "default", image_path: str | None = None, proportions: str | None = "stretch"
     ) -> dict[str, Any]:

@@ -41,6 +41,7 @@ from ..demo import DEMO_DIR
 from ..request import parse_request
 from . import exports
 from .actors import ActorStore, actor_json, read_upload
+from .detect import detect_upload
 from .errors import ApiError, add_error_handlers
 from .middleware import Guard
 from .openapi import POSE_OPENAPI, add_pose_schemas, pose_query
@@ -141,6 +142,14 @@ def create_app(
         rig_sha256: Annotated[str | None, Query(description="the SHA-256 of the rig the page poses")] = None,
     ) -> dict[str, Any]:
         return read_reference(actors, file.filename or "reference", file.file, actor, frame, rig_sha256)
+
+    @app.post("/api/detect")
+    def detect_marks(
+        file: Annotated[UploadFile, File(description="a photo, or a drawing with kind=drawing")],
+        kind: Annotated[str, Query(description="photo, drawing or auto")] = "photo",
+        person: Annotated[int | None, Query(description="which person, 1 the largest")] = None,
+    ) -> dict[str, Any]:
+        return detect_upload(file.filename or "picture", file.file, kind, person)
 
     @app.get("/api/demo")
     def demo() -> dict[str, Any]:

@@ -494,12 +494,14 @@ def _export_pose(client: TestClient, request_json: dict) -> Any:
 @pytest.mark.parametrize(
     ("owner", "name", "send", "on_loop"),
     [
-        pytest.param(routes, "pose", _post_pose, True, id="pose"),  # ~0.1 ms: a thread hop costs more
+        # a solve off the loop: under load, /api/health waited 139 ms (p50) behind the poses on
+        # it and 13 ms beside them (tests/benchmarks, the hostile load)
+        pytest.param(routes, "pose", _post_pose, False, id="pose"),
         pytest.param(sp.Actor, "load", _upload_rig, False, id="upload"),  # parsing a file
         pytest.param(exports, "export_bvh", _export_pose, False, id="export"),  # writing one
     ],
 )
-def test_poses_are_answered_on_the_event_loop_and_files_parsed_in_the_pool(
+def test_poses_files_and_exports_are_worked_in_the_pool_off_the_event_loop(
     monkeypatch: pytest.MonkeyPatch, request_json: dict, owner: Any, name: str, send: Any, on_loop: bool
 ) -> None:
     original = getattr(owner, name)

@@ -40,20 +40,27 @@ def serve_in_thread(app: ASGIApp | None = None, host: str = "127.0.0.1", port: i
 def serve_in_process() -> Iterator[str]:
     """``sketchpose serve --port 0`` as a user runs it, in a child process (so that clients
     in this one do not share its GIL); yields the URL it prints."""
-    with _child([sys.executable, "-m", "sketchpose", "serve", "--port", "0"]) as url:
+    with serve_child() as (url, _):
         yield url
+
+
+@contextlib.contextmanager
+def serve_child() -> Iterator[tuple[str, int]]:
+    """:func:`serve_in_process`, yielding its URL and the server's process id."""
+    with _child([sys.executable, "-m", "sketchpose", "serve", "--port", "0"]) as (url, pid):
+        yield url, pid
 
 
 @contextlib.contextmanager
 def serve_canned(size: int) -> Iterator[str]:
     """support/canned.py in a child process: every request answered at once with ``size``
     bytes; yields its URL."""
-    with _child([sys.executable, str(Path(__file__).with_name("canned.py")), str(size)]) as url:
+    with _child([sys.executable, str(Path(__file__).with_name("canned.py")), str(size)]) as (url, _):
         yield url
 
 
 @contextlib.contextmanager
-def _child(command: list[str]) -> Iterator[str]:
+def _child(command: list[str]) -> Iterator[tuple[str, int]]:
     proc = subprocess.Popen(command, stdout=subprocess.PIPE, text=True)
     try:
         assert proc.stdout is not None
@@ -61,7 +68,7 @@ def _child(command: list[str]) -> Iterator[str]:
         match = re.search(r"http://127\.0\.0\.1:\d+/", line)
         if not match:
             raise RuntimeError(f"{command[1:]} printed {line!r}")
-        yield match.group(0)
+        yield match.group(0), proc.pid
     finally:
         proc.terminate()
         proc.wait(timeout=30)

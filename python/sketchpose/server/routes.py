@@ -120,7 +120,9 @@ def create_app(
         limb_poses, view = pose_query(request.query_params)
         _require_json(request)
         req = parse_request(await request.body())
-        result = pose(actors.get(req.actor), req, view=view)
+        # The solve leaves the event loop (it releases the GIL): under load /api/health and
+        # the other requests' reading go on beside it, instead of queueing behind every pose.
+        result = await run_in_threadpool(pose, actors.get(req.actor), req, view=view)
         return Response(pose_body(result, limb_poses), media_type="application/json")
 
     @app.post("/api/export")

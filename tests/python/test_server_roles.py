@@ -14,7 +14,8 @@ from typing import Any
 
 import numpy as np
 import pytest
-from support.humanoid import HUMANOID, SEATED, humanoid_bvh, unnamed
+from scipy.spatial.transform import Rotation
+from support.humanoid import HUMANOID, SEATED, humanoid_bvh, unnamed, z_up
 
 import sketchpose as sp
 from sketchpose.rigs.roles import REQUIRED_ROLES, assign_roles
@@ -75,6 +76,23 @@ def test_its_joints_are_listed_for_mapping(client: TestClient) -> None:
         assert np.linalg.norm(np.subtract(p, summed[name])) < 3.0, name
     assert {"pelvis", "l_hip", "r_knee"} <= set(body["missing"]) <= set(REQUIRED_ROLES)
     assert set(body["roles"]) <= set(names)
+    # Without its roles, which way is up is not known.
+    assert body["model_from_file"] is None
+
+
+def test_a_z_up_rig_is_listed_with_its_turn_to_y_up(client: TestClient) -> None:
+    r = client.post(
+        "/api/rigs/joints", files={"file": ("zup.bvh", humanoid_bvh(joints=z_up(HUMANOID)).encode())}
+    )
+    assert r.status_code == 200, r.text
+    body = r.json()
+    turned = Rotation.from_quat(body["model_from_file"]).apply(body["positions"])
+    # Turned, the rig stands as the Y-up humanoid it was made from (offsets summed, cm).
+    summed: dict[str, np.ndarray] = {}
+    for name, (parent, offset) in HUMANOID.items():
+        summed[name] = np.add(offset, summed[parent] if parent else 0.0)
+    for name, p in zip(body["names"], turned, strict=True):
+        assert np.linalg.norm(p - summed[name]) < 3.0, name
 
 
 def test_a_map_makes_it_an_actor_with_those_roles(client: TestClient) -> None:

@@ -4,7 +4,7 @@ roles neither the names nor the shape give (a rig to map by hand)."""
 
 from __future__ import annotations
 
-__all__ = ["HUMANOID", "SEATED", "humanoid_bvh", "unnamed"]
+__all__ = ["HUMANOID", "SEATED", "humanoid_bvh", "unnamed", "z_up"]
 
 _ROOT_CHANNELS = "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation"
 
@@ -43,6 +43,12 @@ def unnamed(joints: dict) -> tuple[dict, dict[str, str]]:
     names = {name: f"j{i}" for i, name in enumerate(joints)}
     renamed = {names[n]: (None if p is None else names[p], o) for n, (p, o) in joints.items()}
     return renamed, names
+
+
+def z_up(joints: dict) -> dict:
+    """``joints`` turned a quarter about +X, as a Z-up tool writes them: up (+Y) becomes +Z,
+    the front (+Z) -Y, the left (+X) kept."""
+    return {n: (p, (o[0], -o[2], o[1])) for n, (p, o) in joints.items()}
 
 
 def humanoid_bvh(frames: int = 1, joints: dict | None = None) -> str:

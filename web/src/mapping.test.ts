@@ -2,6 +2,7 @@
 // `--roles` reads it; a map file's text; a rig's rest pose stood upright for the 3D view.
 import { describe, expect, it } from "vitest";
 import { MAP_ROLES, parseRoleMap, REQUIRED_ROLES, RoleMapping, upright } from "./mapping";
+import { fromAxisAngle } from "./conventions";
 import type { Vec3 } from "./types";
 
 const joints = Array.from({ length: 20 }, (_, i) => `node${i}`);
@@ -127,5 +128,15 @@ describe("upright", () => {
     const p = upright(wide);
     expect(p[1][1]).toBeCloseTo(1.7);
     expect(p[2][0]).toBeCloseTo((-1 * 1.7) / 0.7);
+  });
+
+  it("stands a Z-up rig up by the server's turn, which would otherwise lie on its back", () => {
+    // The side-on figure with Z up: (x, y, z) -> (x, -z, y), and its turn back, -90° about X.
+    const zUp = sideOn.map(([x, y, z]): Vec3 => [x, -z, y]);
+    const p = upright(zUp, 0, fromAxisAngle([1, 0, 0], -Math.PI / 2));
+    expect(p[1][1]).toBeCloseTo(1.7); // the head on top
+    expect(p[4][1]).toBeCloseTo(0); // the foot on the floor
+    // Lying: without the turn its height is the figure's depth.
+    expect(upright(zUp)[1][1]).toBeLessThan(1.7 * 0.6);
   });
 });

@@ -3,7 +3,8 @@
 // the JSON `sketchpose --roles MAP.json` reads: {"joint name": "role", ...}, and the server's
 // rules (python/sketchpose/rigs/roles.py) fill in the roles it leaves out.
 import type { Posed } from "./compose";
-import type { Vec3 } from "./types";
+import { rotate } from "./conventions";
+import type { Quaternion, Vec3 } from "./types";
 
 /** The roles the page asks for: the torso and four whole limbs. */
 export const REQUIRED_ROLES = [
@@ -155,19 +156,25 @@ export function parseRoleMap(text: string): RoleMap {
   return { ...(d as RoleMap) };
 }
 
-/** A rig's rest positions, in its file's axes and unit, shown for clicking: +Y up (glTF's
- * axes, and BVH's by custom; an arm span may exceed the height, so the longest extent says
- * nothing), turned about Y so that the wider of X and Z lies across the view (the arms of a
- * figure side-on to the camera), 1.7 tall, the root over the origin and the lowest joint on
- * the floor. Its front is not known: orbit to see it. */
-export function upright(positions: readonly Vec3[], root = 0): Vec3[] {
+/** A rig's rest positions, in its file's axes and unit, shown for clicking: turned by
+ * `modelFromFile` (the server's turn to +Y up, left +X, facing +Z, as the actor would have
+ * it) when its roles say; else +Y up (glTF's axes, and BVH's by custom; an arm span may
+ * exceed the height, so the longest extent says nothing), turned about Y so that the wider
+ * of X and Z lies across the view (the arms of a figure side-on to the camera), its front
+ * not known. Then 1.7 tall, the root over the origin and the lowest joint on the floor. */
+export function upright(positions: readonly Vec3[], root = 0, modelFromFile: Quaternion | null = null): Vec3[] {
   if (positions.length === 0) return [];
   const extent = (a: number) => Math.max(...positions.map((p) => p[a])) - Math.min(...positions.map((p) => p[a]));
   // A quarter turn about +Y, right-handed: x' = z, z' = -x.
-  const turned = extent(2) > extent(0) ? positions.map((p): Vec3 => [p[2], p[1], -p[0]]) : positions.map((p): Vec3 => [...p]);
-  const height = extent(1);
+  const turned = modelFromFile
+    ? positions.map((p) => rotate(modelFromFile, p))
+    : extent(2) > extent(0)
+      ? positions.map((p): Vec3 => [p[2], p[1], -p[0]])
+      : positions.map((p): Vec3 => [...p]);
+  const ys = turned.map((p) => p[1]);
+  const height = Math.max(...ys) - Math.min(...ys);
   const scale = height > 0 ? 1.7 / height : 1;
-  const floor = Math.min(...turned.map((p) => p[1]));
+  const floor = Math.min(...ys);
   const [rx, , rz] = turned[root];
   return turned.map(([x, y, z]) => [(x - rx) * scale, (y - floor) * scale, (z - rz) * scale]);
 }

@@ -38,6 +38,8 @@ export interface RigJoints {
   roles: Record<string, string>;
   /** The roles an actor needs that the rules do not find. */
   missing: string[];
+  /** The turn from the file's axes to the actor's (+Y up), or null when the roles do not say. */
+  model_from_file: Quaternion | null;
 }
 
 export interface DemoJson {

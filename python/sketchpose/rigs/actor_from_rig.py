@@ -45,7 +45,7 @@ from .bvh import MAX_OFFSET
 from .rig import FloatArray, Rig
 from .roles import REQUIRED_ROLES, SHARED_ROLES, assign_roles
 
-__all__ = ["UNITS", "RigBinding", "detect_unit", "expected_stature_m", "rig_actor_joints"]
+__all__ = ["UNITS", "RigBinding", "detect_unit", "expected_stature_m", "file_axes", "rig_actor_joints"]
 
 UNITS = {"m": 1.0, "cm": 0.01, "mm": 0.001, "inch": 0.0254, "cmu": 0.0254 / 0.45}
 """Metres per file unit."""
@@ -115,9 +115,10 @@ def _leg_share(roles: Mapping[int, str], model: FloatArray) -> float | None:
     return float(np.mean(legs)) / stature if legs and stature > 0 else None
 
 
-def _axes(rig: Rig, roles: Mapping[int, str], rest: FloatArray) -> Rotation:
+def file_axes(rest: FloatArray, roles: Mapping[int, str]) -> Rotation | None:
     """``model_from_file``: the signed axis permutation taking the rig's up to +Y and its
-    left to +X (identity when the roles do not say)."""
+    left to +X, from its rest positions (file axes) and the roles found; None when the
+    roles do not say (no pair of sides, no top or no feet, or up along left)."""
     by_role: dict[str, int] = {}
     for j, r in roles.items():
         by_role.setdefault(r, j)
@@ -126,7 +127,7 @@ def _axes(rig: Rig, roles: Mapping[int, str], rest: FloatArray) -> Rotation:
     top = next((by_role[r] for r in ("head", "neck", "chest") if r in by_role), None)
     feet = [by_role[r] for r in ("l_ankle", "r_ankle", "l_hip", "r_hip", "pelvis") if r in by_role]
     if not lefts or top is None or not feet:
-        return Rotation.identity()
+        return None
     left = np.sum(lefts, axis=0)
     up = rest[top] - np.mean(rest[feet], axis=0)
 
@@ -138,7 +139,7 @@ def _axes(rig: Rig, roles: Mapping[int, str], rest: FloatArray) -> Rotation:
 
     x, y = snap(left), snap(up)
     if abs(x @ y) > 0.5:
-        return Rotation.identity()
+        return None
     return Rotation.from_matrix(np.vstack([x, y, np.cross(x, y)]))
 
 
@@ -197,7 +198,8 @@ def rig_actor_joints(
             "joint name -> role",
             "roles",
         )
-    C = _axes(rig, roles, rest_file)
+    axes = file_axes(rest_file, roles)
+    C = Rotation.identity() if axes is None else axes
     model = C.apply(rest_file)
     heights = model[:, 1]
     stature_units = float(heights.max() - heights.min())

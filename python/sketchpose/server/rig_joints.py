@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from typing import Any, BinaryIO
 
 from ..rigs import read_rig
+from ..rigs.actor_from_rig import file_axes
 from ..rigs.roles import REQUIRED_ROLES, assign_roles
 from .actors import saved_upload
 
@@ -25,6 +26,10 @@ class RigJoints:
     """Joint name -> role, as the rules find them (by name, then by shape)."""
     missing: list[str]
     """The roles an actor needs that the rules do not find."""
+    model_from_file: list[float] | None
+    """The turn (quaternion x, y, z, w) from the file's axes to the actor's (+Y up, left +X,
+    facing +Z), as an actor of these roles would have it; None when the roles found do not
+    say (the page then stands the rig up as +Y up)."""
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -33,6 +38,7 @@ class RigJoints:
             "positions": self.positions,
             "roles": self.roles,
             "missing": self.missing,
+            "model_from_file": self.model_from_file,
         }
 
 
@@ -43,10 +49,12 @@ def read_rig_joints(name: str, file: BinaryIO) -> RigJoints:
     n = len(rig)
     positions = rig.rest_positions()[:n]  # without the tips
     found = assign_roles(rig.names, rig.parents, positions=positions)
+    axes = file_axes(positions, found)
     return RigJoints(
         names=list(rig.names),
         parents=list(rig.parents),
         positions=positions.tolist(),
         roles={rig.names[j]: r for j, r in sorted(found.items())},
         missing=[r for r in REQUIRED_ROLES if r not in found.values()],
+        model_from_file=None if axes is None else axes.as_quat().tolist(),
     )

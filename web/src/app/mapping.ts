@@ -51,7 +51,7 @@ export async function startMapping(file: File, sha256: string, why: string | nul
   try {
     const rig = await api.rigJoints(file, file.name);
     const root = Math.max(rig.parents.indexOf(null), 0);
-    mapping.step = { file, sha256, rig, rest: upright(rig.positions, root), map: new RoleMapping(rig.names, initial ?? rig.roles), why };
+    mapping.step = { file, sha256, rig, rest: upright(rig.positions, root, rig.model_from_file), map: new RoleMapping(rig.names, initial ?? rig.roles), why };
     view.reframe();
     view.render();
   } catch (e) {

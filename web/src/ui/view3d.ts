@@ -4,7 +4,10 @@
 // looks along -X (the picture's camera on its left), the top view down -Y (the camera at its
 // bottom). The body (the rig's own mesh, or the mannequin) is drawn posed, and the skeleton
 // over it, through it, as a thin overlay that can be hidden; cones at the face and the toes
-// show which way the figure faces. Clicking a joint in the main view picks it.
+// show which way the figure faces. Clicking a joint in the main view picks it. The main view
+// is framed to the body as drawn (a skinned mesh reaches past its joints: the head's top,
+// the hands), or to the joints where there is no body; a rig being mapped has its joints
+// named beside them.
 import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
 import type { Posed } from "../compose";
@@ -24,6 +27,11 @@ export type ViewName = "front" | "side" | "top";
 /** The mini-views' share of the canvas height. */
 const MINI_SHARE = 0.38;
 const DIVIDER = "#d6d6ce";
+/** The room around the figure when the view is framed (1: the box touches the edges). */
+const FRAME_MARGIN = 1.15;
+/** A joint label's estimated size, CSS pixels (11 px text), for keeping labels apart. */
+const LABEL_CHAR_PX = 6.2;
+const LABEL_HEIGHT_PX = 14;
 
 export class View3D {
   private readonly renderer: THREE.WebGLRenderer;
@@ -47,7 +55,15 @@ export class View3D {
   readonly body: Body;
   private readonly ray = new THREE.Raycaster();
   private framed = false;
+  /** How far the body reached past the joints' box when framed (per axis, below and above),
+   * so that the mini-views, framed at every pose from the joints, keep it in view too. */
+  private reach = { below: new THREE.Vector3(), above: new THREE.Vector3() };
   private selected: string | null = null;
+  /** Joint names shown beside the joints (a rig being mapped), and the one pointed at. */
+  private readonly labels = document.createElement("div");
+  private labelled = false;
+  private coloured = new Set<string>();
+  private hovered: string | null = null;
 
   constructor(
     private readonly host: HTMLElement,
@@ -56,6 +72,8 @@ export class View3D {
     onBody: () => void,
   ) {
     this.body = new Body(this.holder, () => {
+      // A rig's mesh has replaced the mannequin: frame it, as it is larger than its joints.
+      this.framed = false;
       this.render();
       onBody();
     });
@@ -72,6 +90,8 @@ export class View3D {
       label.textContent = text;
       host.appendChild(label);
     }
+    this.labels.className = "joint-labels";
+    host.appendChild(this.labels);
     this.scene.background = new THREE.Color("#f4f4f1");
     // The lights shine on the body over the picture too (its own layer).
     const sky = new THREE.HemisphereLight("#ffffff", "#888888", 2.2);
@@ -99,6 +119,13 @@ export class View3D {
       }
       down = null;
     });
+    this.renderer.domElement.addEventListener("pointermove", (e) => {
+      if (!this.labelled) return;
+      const joint = this.pick(e);
+      if (joint === this.hovered) return;
+      this.hovered = joint;
+      this.placeLabels();
+    });
     new ResizeObserver(() => this.resize()).observe(host);
     this.resize();
   }
@@ -125,7 +152,7 @@ export class View3D {
   }
 
   /** `colours`: each joint's own colour (a rig being mapped: those with a role), drawn
-   * larger, for clicking. */
+   * larger and named, for clicking. */
   show(
     posed: Posed | null,
     selected: string | null,
@@ -135,6 +162,9 @@ export class View3D {
     colours: Record<string, string> | null = null,
   ): void {
     this.selected = selected;
+    this.labelled = colours !== null;
+    this.coloured = new Set(Object.keys(colours ?? {}));
+    if (!this.labelled) this.hovered = null;
     this.body.show(body, posed, scales);
     if (!posed) {
       this.group.visible = false;
@@ -192,13 +222,34 @@ export class View3D {
     this.cues.slice(cues.length).forEach((m) => (m.visible = false));
   }
 
+  /** The box the main view frames: the joints', grown to the body's as drawn (a skinned
+   * mesh's vertices as posed) when a body is shown. */
+  private extent(posed: Posed): { joints: THREE.Box3; all: THREE.Box3 } {
+    const joints = new THREE.Box3().setFromPoints(posed.positions.map((p) => new THREE.Vector3(...p)));
+    const all = joints.clone();
+    if (this.holder.visible) {
+      this.holder.updateMatrixWorld(true);
+      const body = new THREE.Box3().setFromObject(this.holder, true);
+      if (!body.isEmpty()) all.union(body);
+    }
+    return { joints, all };
+  }
+
+  /** Looks along -Z at the figure from as far as its box, with a margin, needs to fit the
+   * view's height and width. */
   private frame(posed: Posed): void {
-    const box = new THREE.Box3().setFromPoints(posed.positions.map((p) => new THREE.Vector3(...p)));
-    const centre = box.getCenter(new THREE.Vector3());
-    const size = box.getSize(new THREE.Vector3()).length();
+    const { joints, all } = this.extent(posed);
+    this.reach = { below: joints.min.clone().sub(all.min), above: all.max.clone().sub(joints.max) };
+    const centre = all.getCenter(new THREE.Vector3());
+    const size = all.getSize(new THREE.Vector3());
+    const tanV = Math.tan(THREE.MathUtils.degToRad(this.camera.fov) / 2);
+    const tanH = tanV * this.camera.aspect;
+    const fit = Math.max(size.y / 2 / tanV, size.x / 2 / tanH, 0.05) * FRAME_MARGIN;
     this.controls.target.copy(centre);
-    this.camera.position.set(centre.x, centre.y, centre.z + size * 1.9);
-    this.scene.getObjectByName("floor")!.position.y = box.min.y;
+    this.camera.position.set(centre.x, centre.y, centre.z + size.z / 2 + fit);
+    this.camera.far = Math.max(100, fit * 10);
+    this.camera.updateProjectionMatrix();
+    this.scene.getObjectByName("floor")!.position.y = all.min.y;
     this.controls.update();
     this.framed = true;
   }
@@ -206,6 +257,8 @@ export class View3D {
   /** The fixed views follow the figure at every pose, so a limb's depth always shows. */
   private frameMinis(posed: Posed): void {
     const box = new THREE.Box3().setFromPoints(posed.positions.map((p) => new THREE.Vector3(...p)));
+    box.min.sub(this.reach.below);
+    box.max.add(this.reach.above);
     const centre = box.getCenter(new THREE.Vector3());
     const half = Math.max(box.getSize(new THREE.Vector3()).length() * 0.55, 0.1);
     this.side.position.set(centre.x + 10, centre.y, centre.z);
@@ -214,6 +267,39 @@ export class View3D {
       cam.lookAt(centre);
       cam.userData.half = half;
     }
+  }
+
+  /** The joints' names beside them in the main view: the one pointed at, the selected one
+   * and those with a role first; any other that would overlap a label already placed is
+   * left out (a 100-joint rig's fingers), and shows when pointed at. */
+  private placeLabels(): void {
+    if (!this.labelled || !this.group.visible) {
+      this.labels.replaceChildren();
+      return;
+    }
+    const r = this.rects().front;
+    const rank = (n: string) => (n === this.hovered ? 0 : n === this.selected ? 1 : this.coloured.has(n) ? 2 : 3);
+    const shown = this.joints.filter((j) => j.visible).sort((a, b) => rank(a.name) - rank(b.name));
+    const placed: { x: number; y: number; w: number }[] = [];
+    const spans: HTMLElement[] = [];
+    for (const mesh of shown) {
+      const ndc = mesh.position.clone().project(this.camera);
+      if (Math.abs(ndc.x) > 1 || Math.abs(ndc.y) > 1 || ndc.z > 1) continue;
+      const x = r.x + ((ndc.x + 1) / 2) * r.w + 6;
+      const y = r.y + ((1 - ndc.y) / 2) * r.h - LABEL_HEIGHT_PX / 2;
+      const w = mesh.name.length * LABEL_CHAR_PX + 6;
+      const overlaps = placed.some((p) => x < p.x + p.w && p.x < x + w && Math.abs(y - p.y) < LABEL_HEIGHT_PX);
+      if (overlaps && rank(mesh.name) > 1) continue;
+      placed.push({ x, y, w });
+      const span = document.createElement("span");
+      span.className = `joint-label${rank(mesh.name) < 2 ? " on" : ""}`;
+      span.dataset.joint = mesh.name;
+      span.textContent = mesh.name;
+      span.style.left = `${x}px`;
+      span.style.top = `${y}px`;
+      spans.push(span);
+    }
+    this.labels.replaceChildren(...spans);
   }
 
   /** Each view's rectangle in CSS pixels, from the canvas's top-left. */
@@ -289,5 +375,6 @@ export class View3D {
       this.renderer.setScissor(r.x, H - r.y - r.h, r.w, r.h);
       this.renderer.render(this.scene, cam);
     }
+    this.placeLabels();
   }
 }

@@ -270,8 +270,9 @@ export class View3D {
   }
 
   /** The joints' names beside them in the main view: the one pointed at, the selected one
-   * and those with a role first; any other that would overlap a label already placed is
-   * left out (a 100-joint rig's fingers), and shows when pointed at. */
+   * and those with a role first, each at the first spot around its joint (right, left,
+   * above, below) that covers no other label and no joint; a joint without a role whose
+   * label fits nowhere (a 100-joint rig's fingers) is named when pointed at. */
   private placeLabels(): void {
     if (!this.labelled || !this.group.visible) {
       this.labels.replaceChildren();
@@ -279,24 +280,36 @@ export class View3D {
     }
     const r = this.rects().front;
     const rank = (n: string) => (n === this.hovered ? 0 : n === this.selected ? 1 : this.coloured.has(n) ? 2 : 3);
-    const shown = this.joints.filter((j) => j.visible).sort((a, b) => rank(a.name) - rank(b.name));
-    const placed: { x: number; y: number; w: number }[] = [];
-    const spans: HTMLElement[] = [];
-    for (const mesh of shown) {
+    type Box = { x: number; y: number; w: number; h: number };
+    const at = new Map<THREE.Mesh, [number, number]>();
+    for (const mesh of this.joints) {
       const ndc = mesh.position.clone().project(this.camera);
-      if (Math.abs(ndc.x) > 1 || Math.abs(ndc.y) > 1 || ndc.z > 1) continue;
-      const x = r.x + ((ndc.x + 1) / 2) * r.w + 6;
-      const y = r.y + ((1 - ndc.y) / 2) * r.h - LABEL_HEIGHT_PX / 2;
-      const w = mesh.name.length * LABEL_CHAR_PX + 6;
-      const overlaps = placed.some((p) => x < p.x + p.w && p.x < x + w && Math.abs(y - p.y) < LABEL_HEIGHT_PX);
-      if (overlaps && rank(mesh.name) > 1) continue;
-      placed.push({ x, y, w });
+      const inside = Math.abs(ndc.x) <= 1 && Math.abs(ndc.y) <= 1 && ndc.z <= 1;
+      if (mesh.visible && inside) at.set(mesh, [r.x + ((ndc.x + 1) / 2) * r.w, r.y + ((1 - ndc.y) / 2) * r.h]);
+    }
+    // The joints' dots are obstacles too: a label must not hide a joint to click.
+    const taken: Box[] = [...at.values()].map(([x, y]) => ({ x: x - 4, y: y - 4, w: 8, h: 8 }));
+    const free = (b: Box) => !taken.some((p) => b.x < p.x + p.w && p.x < b.x + b.w && b.y < p.y + p.h && p.y < b.y + b.h);
+    const spans: HTMLElement[] = [];
+    for (const [mesh, [jx, jy]] of [...at].sort(([a], [b]) => rank(a.name) - rank(b.name))) {
+      const [w, h] = [mesh.name.length * LABEL_CHAR_PX + 6, LABEL_HEIGHT_PX];
+      const spots: Box[] = [
+        [jx + 6, jy - h / 2],
+        [jx - 6 - w, jy - h / 2],
+        [jx + 2, jy - 5 - h],
+        [jx + 2, jy + 5],
+        [jx - 2 - w, jy - 5 - h],
+        [jx - 2 - w, jy + 5],
+      ].map(([x, y]) => ({ x, y, w, h }));
+      const spot = spots.find(free) ?? (rank(mesh.name) < 2 ? spots[0] : null);
+      if (!spot) continue;
+      taken.push(spot);
       const span = document.createElement("span");
       span.className = `joint-label${rank(mesh.name) < 2 ? " on" : ""}`;
       span.dataset.joint = mesh.name;
       span.textContent = mesh.name;
-      span.style.left = `${x}px`;
-      span.style.top = `${y}px`;
+      span.style.left = `${spot.x}px`;
+      span.style.top = `${spot.y}px`;
       spans.push(span);
     }
     this.labels.replaceChildren(...spans);

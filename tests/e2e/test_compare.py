@@ -34,7 +34,7 @@ def test_a_reference_session_is_overlaid_and_its_angles_listed(
     hand = {m["joint"]: m["xy"] for m in app.state()["session"]["marks"]}["LeftHand"]
     ref = _session_file(app, tmp_path / "reference.json", {"LeftHand": [hand[0] - 40, hand[1] + 80]})
     app.page.set_input_files("#reference-file", str(ref))
-    app.wait("() => window.__sketchpose.state.reference !== null")
+    app.wait("() => window.__sketchpose.state.session.reference !== null")
     app.wait("() => document.querySelectorAll('#compare-rows tr').length > 0")
     rows = _rows(app)
     angles = [a for _, a, _ in rows]
@@ -61,6 +61,35 @@ def test_a_reference_session_is_overlaid_and_its_angles_listed(
     app.wait("() => document.getElementById('error-text').textContent.includes('session.version')")
     assert "newer.json: session.version: 2 is newer" in app.page.inner_text("#error-text")
     assert len(app.state()["session"]["marks"]) == 14
-    assert _rows(app) == rows and app.state()["reference"]["source"] == "reference.json"
+    assert _rows(app) == rows and app.state()["session"]["reference"]["source"] == "reference.json"
     # the browser logs each refused upload (HTTP 400); nothing else went wrong
+    assert [e for e in app.errors if "status of 400" not in e] == []
+
+
+def test_the_reference_is_autosaved_and_restored_on_reload(app: App, tmp_path: Path, artifacts: Path) -> None:
+    app.page.click("#demo-marks")
+    app.wait("() => window.__sketchpose.state.session.marks.length === 14")
+    app.idle()
+    hand = {m["joint"]: m["xy"] for m in app.state()["session"]["marks"]}["RightHand"]
+    ref = _session_file(app, tmp_path / "kept.json", {"RightHand": [hand[0] + 30, hand[1] - 60]})
+    app.page.set_input_files("#reference-file", str(ref))
+    app.wait("() => window.__sketchpose.state.session.reference?.source === 'kept.json'")
+    app.wait("() => document.querySelectorAll('#compare-rows tr').length > 0")
+    rows = _rows(app)
+    assert rows[0][0] in {"RightShoulder", "RightArm", "RightForeArm", "RightHand"} and rows[0][1] > 5
+    app.page.wait_for_timeout(600)  # the autosave writes once changes settle
+    app.page.reload()
+    app.wait("() => window.__sketchpose && window.__sketchpose.state.session.marks.length === 14")
+    app.idle()
+    app.wait("() => document.querySelectorAll('#compare-rows tr').length > 0")
+    # The same comparison, drawn again: the same rows, the reference named and overlaid.
+    assert _rows(app) == rows
+    assert "kept.json" in app.page.inner_text("#reference-source")
+    app.page.screenshot(path=str(artifacts / "73-compare-after-reload.png"))
+    # Clearing it is undoable, and autosaved too.
+    app.page.click("#clear-reference")
+    assert app.state()["session"]["reference"] is None and app.page.is_hidden("#compare")
+    app.page.click("#undo")
+    app.wait("() => window.__sketchpose.state.session.reference?.source === 'kept.json'")
+    # The first test's refused uploads are logged (HTTP 400); nothing else went wrong.
     assert [e for e in app.errors if "status of 400" not in e] == []

@@ -5,7 +5,7 @@ const picture = { name: "p.png", width: 100, height: 200, url: "data:image/png;b
 const via = (t: string) => ({ LeftHand: ["LeftForeArm"], LeftFoot: ["LeftLeg"] })[t] ?? [];
 
 function session(marks: Session["marks"]): Session {
-  return { picture, marks, choices: { view: 0, limbs: {}, proportions: "drawing" as const }, rig: null };
+  return { picture, marks, choices: { view: 0, limbs: {}, proportions: "drawing" as const }, rig: null, reference: null };
 }
 
 const torso: Session["marks"] = [
@@ -111,6 +111,24 @@ describe("session file", () => {
     const s = session(torso);
     s.choices = { view: 1, limbs: { LeftHand: 2 }, proportions: "actor" };
     expect(parseSessionFile(toSessionFile(s))).toEqual(s);
+  });
+
+  it("carries the reference pose compared with; a session from before it has none; a bad one names the field", () => {
+    const reference = {
+      source: "clip.bvh:3",
+      names: ["Hips", "Spine"],
+      parents: [null, 0],
+      local_rotations: [[0, 0, 0, 1], [0, 0.6, 0, 0.8]] as [number, number, number, number][],
+      positions: [[0, 1, 0], [0, 1.2, 0]] as [number, number, number][],
+    };
+    const s = { ...session(torso), reference };
+    expect(parseSessionFile(toSessionFile(s)).reference).toEqual(reference);
+    const old = JSON.parse(toSessionFile(session(torso)));
+    delete old.reference;
+    expect(parseSessionFile(JSON.stringify(old)).reference).toBeNull();
+    const short = JSON.parse(toSessionFile(s));
+    short.reference.parents = [null];
+    expect(() => parseSessionFile(JSON.stringify(short))).toThrow(/^session\.reference: /);
   });
 
   it("keeps the proportions chosen; a session from before the choice was posed with the actor's", () => {

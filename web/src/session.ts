@@ -1,7 +1,8 @@
-// The session: the picture, its marks and the user's choices, as plain data; undo/redo;
-// the request built from it; and the session file.
+// The session: the picture, its marks, the user's choices and the reference pose compared
+// with, as plain data; undo/redo; the request built from it; and the session file.
 import { BONES, isBone, roleOf } from "./bones";
 import { CONFIG } from "./config";
+import type { Reference } from "./reference";
 import type { Mark, PoseRequest, XY } from "./types";
 
 export interface Picture {
@@ -45,6 +46,8 @@ export interface Session {
   choices: Choices;
   /** null: the default actor. */
   rig: RigRef | null;
+  /** The pose compared with (app/reference.ts), or null. */
+  reference: Reference | null;
 }
 
 export const SESSION_FORMAT = "sketchpose-session";
@@ -194,6 +197,37 @@ export function parseSessionFile(text: string): Session {
       proportions: (d.choices?.proportions ?? "actor") === "drawing" ? "drawing" : "actor",
     },
     rig: r === null ? null : { name: r.name, sha256: r.sha256, ...(roles ? { roles: { ...roles } } : {}) },
+    reference: parseReference(d.reference ?? null),
+  };
+}
+
+const numbers = (v: unknown, n: number): boolean =>
+  Array.isArray(v) && v.length === n && v.every((x) => typeof x === "number" && Number.isFinite(x));
+
+/** A saved reference pose (sessions saved before it was kept have none). */
+function parseReference(r: any): Reference | null {
+  if (r === null) return null;
+  const n = Array.isArray(r?.names) ? r.names.length : -1;
+  const ok =
+    typeof r.source === "string" &&
+    n > 0 &&
+    r.names.every((v: unknown) => typeof v === "string") &&
+    Array.isArray(r.parents) &&
+    r.parents.length === n &&
+    r.parents.every((p: unknown) => p === null || (Number.isInteger(p) && (p as number) >= 0 && (p as number) < n)) &&
+    Array.isArray(r.local_rotations) &&
+    r.local_rotations.length === n &&
+    r.local_rotations.every((q: unknown) => numbers(q, 4)) &&
+    Array.isArray(r.positions) &&
+    r.positions.length === n &&
+    r.positions.every((p: unknown) => numbers(p, 3));
+  if (!ok) throw new Error("session.reference: must be null or a pose {source, names, parents, local_rotations, positions}, one entry a joint");
+  return {
+    source: r.source,
+    names: [...r.names],
+    parents: [...r.parents],
+    local_rotations: r.local_rotations.map((q: number[]) => [...q]),
+    positions: r.positions.map((p: number[]) => [...p]),
   };
 }
 

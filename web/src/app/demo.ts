@@ -44,7 +44,7 @@ async function restoreAutosaved(): Promise<boolean> {
   if (!saved) return false;
   try {
     const img = await decode(saved.picture.url, saved.picture.name);
-    await usePicture(saved.picture, img, saved.marks, saved.choices, false);
+    await usePicture(saved.picture, img, saved.marks, saved.choices, false, saved.reference);
   } catch (e) {
     showError(`autosave: the saved session was not restored: ${describe(e)}`);
     return false;

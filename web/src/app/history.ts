@@ -14,6 +14,7 @@ export function snapshot(): Snapshot {
     image: picture.image,
     marks: structuredClone(state.session.marks),
     choices: structuredClone(state.session.choices),
+    reference: state.session.reference,
   };
 }
 
@@ -38,6 +39,7 @@ function restore(s: Snapshot | undefined): void {
   picture.image = s.image;
   state.session.marks = s.marks;
   state.session.choices = s.choices;
+  state.session.reference = s.reference;
   changed();
   view.showNotice(null);
   void solve();

@@ -26,7 +26,7 @@ export async function openSession(file: File): Promise<void> {
     const s = parseSessionFile(await readAs(file, "text"));
     const img = await decode(s.picture.url, s.picture.name);
     showError(null);
-    await usePicture(s.picture, img, s.marks, s.choices, true);
+    await usePicture(s.picture, img, s.marks, s.choices, true, s.reference);
     state.unsaved = false;
     await expectRig(s.rig);
   } catch (e) {

@@ -1,4 +1,5 @@
 // Reading a picture (a file, the demo's, a session's) and starting a session on it.
+import type { Reference } from "../reference";
 import type { Choices, Picture } from "../session";
 import type { Mark } from "../types";
 import { changed } from "./autosave";
@@ -27,10 +28,18 @@ export function decode(url: string, name: string): Promise<HTMLImageElement> {
   });
 }
 
-/** Replaces the picture, its marks and choices. `undoable`: the user's doing, recorded so
+/** Replaces the picture, its marks and choices (and the reference, when `reference` is
+ * given: a session's). `undoable`: the user's doing, recorded so
  * that Undo brings back the picture and marks it replaced; otherwise (the page's start)
  * the undo history starts afresh. */
-export async function usePicture(p: Picture, img: HTMLImageElement, marks: Mark[], choices: Choices, undoable: boolean): Promise<void> {
+export async function usePicture(
+  p: Picture,
+  img: HTMLImageElement,
+  marks: Mark[],
+  choices: Choices,
+  undoable: boolean,
+  reference?: Reference | null,
+): Promise<void> {
   const before = state.session;
   if (undoable) history.push(snapshot());
   else history.clear();
@@ -41,7 +50,7 @@ export async function usePicture(p: Picture, img: HTMLImageElement, marks: Mark[
       : null,
   );
   picture.image = img;
-  state.session = { ...state.session, picture: p, marks, choices };
+  state.session = { ...state.session, picture: p, marks, choices, ...(reference === undefined ? {} : { reference }) };
   if (undoable) changed();
   state.selected = nextUnmarked(null);
   view.reframe();

@@ -1,8 +1,11 @@
 // The reference pose: a second pose (a saved session, a pose file or a BVH clip's frame)
-// read by the server and compared with the one shown. It changes nothing of the session:
-// a bad file is one line, and what is on the page stays.
+// read by the server and compared with the one shown, kept in the session (autosaved and
+// saved with it); opening or clearing one is undoable. A bad file is one line, and what is
+// on the page stays.
 import { otherRig } from "../reference";
+import { changed } from "./autosave";
 import { describe, showError } from "./errors";
+import { history, snapshot } from "./history";
 import { api } from "./server";
 import { state } from "./state";
 import { view } from "./view";
@@ -18,7 +21,9 @@ export async function openReference(file: File, frame: number): Promise<void> {
     const names = state.actor?.joints.map((j) => j.name) ?? [];
     const apart = otherRig(names, ref);
     if (apart) throw new Error(`reference: ${apart}`);
-    state.reference = ref;
+    history.push(snapshot());
+    state.session.reference = ref;
+    changed();
     showError(null);
   } catch (e) {
     const message = describe(e);
@@ -28,6 +33,9 @@ export async function openReference(file: File, frame: number): Promise<void> {
 }
 
 export function clearReference(): void {
-  state.reference = null;
+  if (!state.session.reference) return;
+  history.push(snapshot());
+  state.session.reference = null;
+  changed();
   view.render();
 }

@@ -20,8 +20,6 @@ export interface State {
   response: PoseResponse | null;
   posed: Posed | null;
   missing: string | null;
-  /** A second pose compared with the one shown (app/reference.ts). */
-  reference: Reference | null;
   error: string | null;
   /** Completed solves; for each success, the time from sending it to the redrawn views (ms),
    * split into the API round trip and the compose + redraw of both views. */
@@ -30,11 +28,12 @@ export interface State {
 }
 
 /** What undo and redo restore: the picture (shared, never copied: it may be large), its
- * decoded image, and copies of the marks and choices. */
-export type Snapshot = { picture: Picture; image: HTMLImageElement | null; marks: Mark[]; choices: Choices };
+ * decoded image, copies of the marks and choices, and the reference (never changed in
+ * place, so shared). */
+export type Snapshot = { picture: Picture; image: HTMLImageElement | null; marks: Mark[]; choices: Choices; reference: Reference | null };
 
 export const state: State = {
-  session: { picture: { name: "", width: 1, height: 1, url: "" }, marks: [], choices: freshChoices(), rig: null },
+  session: { picture: { name: "", width: 1, height: 1, url: "" }, marks: [], choices: freshChoices(), rig: null, reference: null },
   actor: null,
   actorId: "default",
   defaultActor: null,
@@ -44,7 +43,6 @@ export const state: State = {
   response: null,
   posed: null,
   missing: null,
-  reference: null,
   error: null,
   solves: 0,
   timings: [],

@@ -9,7 +9,8 @@ import { $ } from "./dom";
 
 /** The reference on the pose shown: world positions, or null when there is none to draw. */
 export function referencePositions(): Vec3[] | null {
-  const { reference: ref, posed } = state;
+  const { posed } = state;
+  const ref = state.session.reference;
   return ref && posed && otherRig(posed.names, ref) === null ? placedOn(posed, ref) : null;
 }
 
@@ -21,7 +22,7 @@ export function referencePixels(): XY[] | null {
 }
 
 export function renderReference(): void {
-  const ref = state.reference;
+  const ref = state.session.reference;
   $("compare").hidden = ref === null;
   $("reference-source").textContent = ref ? `against ${ref.source}` : "";
   const body = $("compare-rows");

@@ -1,11 +1,11 @@
 import { describe, expect, it } from "vitest";
-import { buildRequest, History, insideImage, parseSessionFile, removeMark, setMark, toSessionFile, type Session } from "./session";
+import { buildRequest, freshChoices, History, insideImage, parseSessionFile, removeMark, setMark, toSessionFile, type Session } from "./session";
 
 const picture = { name: "p.png", width: 100, height: 200, url: "data:image/png;base64,AAAA" };
 const via = (t: string) => ({ LeftHand: ["LeftForeArm"], LeftFoot: ["LeftLeg"] })[t] ?? [];
 
 function session(marks: Session["marks"]): Session {
-  return { picture, marks, choices: { view: 0, limbs: {}, proportions: "drawing" as const }, rig: null, reference: null };
+  return { picture, marks, choices: freshChoices(), rig: null, reference: null };
 }
 
 const torso: Session["marks"] = [
@@ -30,7 +30,7 @@ describe("buildRequest", () => {
     expect(out.request.targets).toEqual([{ joint: "LeftHand", xy: [80, 100], via: [{ joint: "LeftForeArm", xy: [70, 80] }] }]);
     expect(out.request.image).toEqual({ width: 100, height: 200 });
     expect(out.request.proportions).toBe("drawing"); // a new session's default
-    const actor = buildRequest({ ...session(marks), choices: { view: 0, limbs: {}, proportions: "actor" } }, via);
+    const actor = buildRequest({ ...session(marks), choices: freshChoices("actor") }, via);
     expect("request" in actor && actor.request.proportions).toBe("actor");
   });
 
@@ -109,8 +109,21 @@ describe("History", () => {
 describe("session file", () => {
   it("round-trips", () => {
     const s = session(torso);
-    s.choices = { view: 1, limbs: { LeftHand: 2 }, proportions: "actor" };
+    s.choices = { ...freshChoices("actor", { model: "perspective", focal_mm: 28 }), view: 1, limbs: { LeftHand: 2 } };
     expect(parseSessionFile(toSessionFile(s))).toEqual(s);
+  });
+
+  it("names a photo's camera by its 35 mm-equivalent focal length, in the picture's pixels", () => {
+    // A 3000 x 2000 photo has a 35 mm frame's shape: 50 mm on it is 50/36 of its width.
+    const photo = { ...session(torso), picture: { ...picture, width: 3000, height: 2000 } };
+    photo.choices = freshChoices("actor", { model: "perspective", focal_mm: 50 });
+    const r = buildRequest(photo, via);
+    expect("request" in r && r.request.camera).toEqual({ model: "perspective", focal_px: expect.closeTo((50 / 36) * 3000, 9) });
+    const drawn = buildRequest({ ...photo, choices: freshChoices() }, via);
+    expect("request" in drawn && drawn.request.camera).toEqual({ model: "weak-perspective" });
+    const bad = JSON.parse(toSessionFile(photo));
+    bad.choices.camera.focal_mm = 0;
+    expect(() => parseSessionFile(JSON.stringify(bad))).toThrow(/^session\.choices\.camera: /);
   });
 
   it("carries the reference pose compared with; a session from before it has none; a bad one names the field", () => {

@@ -15,6 +15,26 @@ export interface Picture {
 
 export type Proportions = "drawing" | "actor";
 
+/** How the picture was taken: a drawing (weak perspective, the server's default) or a photo
+ * (a pinhole camera) of `focal_mm`, its focal length as on a 35 mm camera (kept for a
+ * drawing too, so switching back and forth keeps it). */
+export interface CameraChoice {
+  model: "weak-perspective" | "perspective";
+  focal_mm: number;
+}
+
+export const DRAWING_CAMERA: CameraChoice = { model: "weak-perspective", focal_mm: 50 };
+/** The diagonal of a 35 mm frame (36 x 24 mm), which "35 mm equivalent" focal lengths refer to. */
+const FULL_FRAME_DIAGONAL_MM = Math.hypot(36, 24);
+/** The focal lengths the page offers, mm (35 mm equivalent): a fisheye to a long telephoto. */
+export const FOCAL_MM_RANGE = [8, 800] as const;
+
+/** A 35 mm-equivalent focal length in the picture's pixels: the same angle of view across
+ * its diagonal as across a 35 mm frame's. */
+export function focalPx(focalMm: number, p: Pick<Picture, "width" | "height">): number {
+  return (focalMm * Math.hypot(p.width, p.height)) / FULL_FRAME_DIAGONAL_MM;
+}
+
 export interface Choices {
   /** 0: the chosen orientation, 1: the depth-mirrored alternative. */
   view: number;
@@ -24,11 +44,13 @@ export interface Choices {
    * so a drawn figure stands as drawn, its limbs in the picture plane, one solution each;
    * "actor": the actor's own bones, whose limbs may point into depth, with alternatives. */
   proportions: Proportions;
+  camera: CameraChoice;
 }
 
-/** A new picture's choices: the first solutions in the chosen view, `proportions` kept. */
-export function freshChoices(proportions: Proportions = "drawing"): Choices {
-  return { view: 0, limbs: {}, proportions };
+/** A new picture's choices: the first solutions in the chosen view, `proportions` and the
+ * camera kept. */
+export function freshChoices(proportions: Proportions = "drawing", camera: CameraChoice = DRAWING_CAMERA): Choices {
+  return { view: 0, limbs: {}, proportions, camera: { ...camera } };
 }
 
 /** An uploaded rig, by its file's name and SHA-256: a session names the rig it was posed
@@ -82,7 +104,10 @@ export function buildRequest(
       version: 1,
       actor,
       image: { width: s.picture.width, height: s.picture.height },
-      camera: { model: "weak-perspective" },
+      camera:
+        s.choices.camera.model === "perspective"
+          ? { model: "perspective", focal_px: focalPx(s.choices.camera.focal_mm, s.picture) }
+          : { model: "weak-perspective" },
       orient,
       targets,
       solutions: CONFIG.solutions,
@@ -195,10 +220,20 @@ export function parseSessionFile(text: string): Session {
       limbs: typeof limbs === "object" ? { ...limbs } : {},
       // Sessions saved before the choice existed were posed with the actor's proportions.
       proportions: (d.choices?.proportions ?? "actor") === "drawing" ? "drawing" : "actor",
+      camera: parseCamera(d.choices?.camera),
     },
     rig: r === null ? null : { name: r.name, sha256: r.sha256, ...(roles ? { roles: { ...roles } } : {}) },
     reference: parseReference(d.reference ?? null),
   };
+}
+
+/** A saved camera choice (sessions saved before it was offered were drawings). */
+function parseCamera(c: any): CameraChoice {
+  if (c === undefined) return { ...DRAWING_CAMERA };
+  const [lo, hi] = FOCAL_MM_RANGE;
+  const ok = (c?.model === "weak-perspective" || c?.model === "perspective") && typeof c.focal_mm === "number" && c.focal_mm >= lo && c.focal_mm <= hi;
+  if (!ok) throw new Error(`session.choices.camera: must be {model: "weak-perspective" | "perspective", focal_mm: ${lo} to ${hi}}`);
+  return { model: c.model, focal_mm: c.focal_mm };
 }
 
 const numbers = (v: unknown, n: number): boolean =>

@@ -14,7 +14,7 @@ import { openRig } from "./rigopen";
 import { assignJoint, finishMapping, mapping } from "./mapping";
 import { ApiError } from "../api";
 import { REQUIRED_ROLES } from "../mapping";
-import { parseSessionFile, toSessionFile } from "../session";
+import { freshChoices, parseSessionFile, toSessionFile } from "../session";
 import { api } from "./server";
 import { picture, state } from "./state";
 import { attachView } from "./view";
@@ -74,7 +74,7 @@ beforeEach(async () => {
   useStore(null);
   state.error = null;
   // The user's own picture with two marks (too few to solve: no server is asked).
-  await usePicture(own, ownImage, structuredClone(ownMarks), { view: 0, limbs: {}, proportions: "drawing" as const }, false);
+  await usePicture(own, ownImage, structuredClone(ownMarks), freshChoices(), false);
   calls.reframe = calls.render = 0;
 });
 
@@ -87,7 +87,7 @@ afterEach(() => {
 describe("nothing lost", () => {
   it("opening another picture over marks is undone by Undo, picture and marks together", async () => {
     const other = { name: "other.png", width: 10, height: 20, url: "data:image/png;base64,OTHER" };
-    await usePicture(other, {} as HTMLImageElement, [], { view: 0, limbs: {}, proportions: "drawing" as const }, true);
+    await usePicture(other, {} as HTMLImageElement, [], freshChoices(), true);
     expect(state.session.marks).toEqual([]);
     expect(calls.notice).toBe("'other.png' replaced 'mine.png' and its 2 marks: Undo brings them back");
     undo();
@@ -150,9 +150,9 @@ describe("nothing lost", () => {
   });
 
   it("clears the undo history only when the page starts afresh", async () => {
-    await usePicture(own, ownImage, [], { view: 0, limbs: {}, proportions: "drawing" as const }, true);
+    await usePicture(own, ownImage, [], freshChoices(), true);
     expect(history.canUndo).toBe(true);
-    await usePicture(own, ownImage, [], { view: 0, limbs: {}, proportions: "drawing" as const }, false);
+    await usePicture(own, ownImage, [], freshChoices(), false);
     expect(history.canUndo).toBe(false);
   });
 });
@@ -229,7 +229,7 @@ describe("choices", () => {
     vi.spyOn(api, "pose").mockReturnValue(new Promise(() => {})); // the answer never matters here
     state.response = response;
     state.posed = { limbs: { RightHand: 1, LeftHand: 1, RightFoot: 3, LeftFoot: 2 } } as never;
-    state.session.choices = { view: 0, limbs: { RightFoot: 3, LeftFoot: 2 }, proportions: "actor" as const };
+    state.session.choices = { ...freshChoices("actor"), limbs: { RightFoot: 3, LeftFoot: 2 } };
     toggleMirror();
     expect(state.session.choices.view).toBe(1);
     expect(state.session.choices.limbs).toMatchObject({ RightFoot: 3, LeftFoot: 2 });

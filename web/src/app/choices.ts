@@ -1,7 +1,7 @@
 // The user's choices among the answers: each limb's solution, a full-body solution, the
 // mirrored view. None of them moves the 3D view's orbit.
 import { marksAs } from "./actor";
-import { freshChoices } from "../session";
+import { FOCAL_MM_RANGE, freshChoices, type CameraChoice } from "../session";
 import { edit } from "./history";
 import { state } from "./state";
 
@@ -30,8 +30,25 @@ export function chooseBody(k: number): void {
 export function toggleProportions(): void {
   edit(() => {
     const c = state.session.choices;
-    state.session.choices = freshChoices(c.proportions === "drawing" ? "actor" : "drawing");
+    state.session.choices = freshChoices(c.proportions === "drawing" ? "actor" : "drawing", c.camera);
   });
+}
+
+/** A drawing or a photo: the limbs start again from the first solutions, with the
+ * proportions the server takes for that camera by default (drawn for a drawing, the
+ * actor's for a photo; the button changes them after). */
+export function chooseCameraModel(model: CameraChoice["model"]): void {
+  const c = state.session.choices;
+  if (c.camera.model === model) return;
+  edit(() => (state.session.choices = freshChoices(model === "perspective" ? "actor" : "drawing", { ...c.camera, model })));
+}
+
+/** The photo's focal length (35 mm equivalent, mm), within the range offered. */
+export function chooseFocal(mm: number): void {
+  const [lo, hi] = FOCAL_MM_RANGE;
+  const c = state.session.choices;
+  if (!Number.isFinite(mm) || mm === c.camera.focal_mm) return;
+  edit(() => (state.session.choices = freshChoices(c.proportions, { ...c.camera, focal_mm: Math.min(Math.max(mm, lo), hi) })));
 }
 
 /** The depth-mirrored view; each limb keeps the rank chosen (where the other view's limb

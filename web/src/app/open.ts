@@ -15,7 +15,7 @@ export async function openPicture(file: File): Promise<void> {
     const img = await decode(url, file.name);
     const picture = { name: file.name, width: img.naturalWidth, height: img.naturalHeight, url };
     showError(null);
-    await usePicture(picture, img, [], freshChoices(state.session.choices.proportions), true);
+    await usePicture(picture, img, [], freshChoices(state.session.choices.proportions, state.session.choices.camera), true);
   } catch (e) {
     showError(describe(e));
   }

@@ -1,7 +1,7 @@
 // The header's buttons and file inputs, the mirror button, and the picture as a drop
 // target for any file the page opens.
 import { flush } from "../app/autosave";
-import { toggleMirror, toggleProportions } from "../app/choices";
+import { chooseCameraModel, chooseFocal, toggleMirror, toggleProportions } from "../app/choices";
 import { demoMarks } from "../app/demo";
 import { showError } from "../app/errors";
 import { exportFile, exportPose, saveSession } from "../app/export";
@@ -11,6 +11,7 @@ import { clearReference, openReference } from "../app/reference";
 import { useDefaultActor } from "../app/rig";
 import { openRig } from "../app/rigopen";
 import { state } from "../app/state";
+import { focalPx } from "../session";
 import { display, toggleBodyOnPicture, toggleSkeleton } from "./display";
 import { $ } from "./dom";
 
@@ -55,6 +56,10 @@ export function listenControls(): void {
   $("redo").onclick = redo;
   $("mirror").onclick = toggleMirror;
   $("proportions").onclick = toggleProportions;
+  const model = $<HTMLSelectElement>("camera-model");
+  model.onchange = () => chooseCameraModel(model.value === "perspective" ? "perspective" : "weak-perspective");
+  const focal = $<HTMLInputElement>("focal-mm");
+  focal.onchange = () => chooseFocal(Number(focal.value));
   $("body-on-picture").onclick = toggleBodyOnPicture;
   $("skeleton").onclick = toggleSkeleton;
   $("error-close").onclick = () => showError(null);
@@ -82,6 +87,13 @@ export function renderControls(): void {
   mirror.disabled = !r || r.orientation.alternatives.length === 0;
   mirror.classList.toggle("on", state.session.choices.view === 1);
   $("proportions").classList.toggle("on", state.session.choices.proportions === "actor");
+  const camera = state.session.choices.camera;
+  $<HTMLSelectElement>("camera-model").value = camera.model;
+  const focal = $<HTMLInputElement>("focal-mm");
+  focal.disabled = camera.model !== "perspective";
+  $("focal-row").hidden = focal.disabled;
+  if (document.activeElement !== focal) focal.value = String(camera.focal_mm);
+  $("focal-px").textContent = camera.model === "perspective" ? `(${Math.round(focalPx(camera.focal_mm, state.session.picture))} px)` : "";
   $("body-on-picture").classList.toggle("on", display.bodyOnPicture);
   $("skeleton").classList.toggle("on", display.skeleton);
   $<HTMLButtonElement>("default-actor").disabled = state.actorId === "default";

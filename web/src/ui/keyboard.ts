@@ -19,7 +19,7 @@ function removeSelected(): void {
 
 export function listenKeyboard(): void {
   document.addEventListener("keydown", (e) => {
-    if ((e.target as HTMLElement).tagName === "INPUT") return;
+    if (["INPUT", "SELECT"].includes((e.target as HTMLElement).tagName)) return;
     const ctrl = e.ctrlKey || e.metaKey;
     const key = e.key.toLowerCase();
     const actions: Record<string, () => void> = ctrl

@@ -45,6 +45,7 @@ from .errors import (
 
 __all__ = [
     "CAMERA_MODELS",
+    "MARK_MARGIN",
     "MAX_IMAGE_SIDE_PX",
     "MAX_SOLUTIONS",
     "METHODS",
@@ -79,6 +80,11 @@ MAX_SOLUTIONS = 32
 MAX_IMAGE_SIDE_PX = 1_000_000
 """Widest and tallest image a request may have, pixels (the core's bound, so that the
 orientation's squared pixel sums stay meaningful)."""
+
+MARK_MARGIN = 0.5
+"""How far outside the image a mark may lie, as a share of its width (left and right) and
+its height (above and below), the core's ``MARK_MARGIN``: a half-body photograph's hips
+below its frame."""
 
 CameraModel = Literal["weak-perspective", "perspective"]
 Method = Literal["posechain", "jacobian", "closest-point", "closest-point-jacobian", "ccd", "fabrik"]
@@ -269,7 +275,8 @@ class PoseRequest(BaseModel):
     eyes and ears, ``Nose``, ``LeftEye``, ``RightEye``, ``LeftEar``, ``RightEar``, which
     the head turns to face after the limbs are posed; an actor with a head role gets the
     sites when it lacks them, ``docs/algorithms.md``, "Face marks").
-    Every mark, pole hints included, must lie inside the image.
+    Every mark, pole hints included, must lie inside the image or within ``MARK_MARGIN``
+    (half the image's width and height) outside it.
     Instances are immutable; use ``model_copy(update=...)`` to derive a variant.
     """
 
@@ -356,21 +363,17 @@ class PoseRequest(BaseModel):
     @model_validator(mode="after")
     def _marks_inside_image(self) -> PoseRequest:
         w, h = self.image.width, self.image.height
-        for field, mark in self.marks():
+        mx, my = w * MARK_MARGIN, h * MARK_MARGIN
+        poles = [(f"targets[{i}].pole", t.pole) for i, t in enumerate(self.targets) if t.pole is not None]
+        for field, mark in [*self.marks(), *poles]:
             x, y = mark.xy
-            if not (0.0 <= x <= w and 0.0 <= y <= h):
+            if not (-mx <= x <= w + mx and -my <= y <= h + my):
                 raise fail(
-                    f"({x!r}, {y!r}) is outside the {w}x{h} image", f"{field}.xy", MarkOutsideImageError
+                    f"({x!r}, {y!r}) is outside the {w}x{h} image and its margin (half its width and "
+                    "height on each side)",
+                    f"{field}.xy",
+                    MarkOutsideImageError,
                 )
-        for i, target in enumerate(self.targets):
-            if target.pole is not None:
-                x, y = target.pole.xy
-                if not (0.0 <= x <= w and 0.0 <= y <= h):
-                    raise fail(
-                        f"({x!r}, {y!r}) is outside the {w}x{h} image",
-                        f"targets[{i}].pole.xy",
-                        MarkOutsideImageError,
-                    )
         return self
 
     def marks(self) -> list[tuple[str, Mark]]:

@@ -59,10 +59,13 @@ def test_a_photo_is_posed_through_a_perspective_camera_of_the_focal_chosen(app: 
 
     app.page.fill("#focal-mm", "24")
     app.page.press("#focal-mm", "Enter")
-    app.wait(f"() => Math.abs(window.__sketchpose.state.response?.orientation.camera.focal_px - {24 * math.hypot(w, h) / FULL_FRAME_DIAGONAL_MM}) < 1e-6")
+    f24 = 24 * math.hypot(w, h) / FULL_FRAME_DIAGONAL_MM
+    app.wait(
+        f"() => Math.abs(window.__sketchpose.state.response?.orientation.camera.focal_px - {f24}) < 1e-6"
+    )
     app.idle()
     _drawn_through_camera(app)
-    assert app.page.inner_text("#focal-px") == f"({round(24 * math.hypot(w, h) / FULL_FRAME_DIAGONAL_MM)} px)"
+    assert app.page.inner_text("#focal-px") == f"({round(f24)} px)"
     app.shot(artifacts / "74-photo-camera-24mm.png")
     # Undo and redo step through the focal lengths.
     app.page.click("#undo")
@@ -76,10 +79,12 @@ def test_a_photo_is_posed_through_a_perspective_camera_of_the_focal_chosen(app: 
     # Kept with the session: a reload poses it through the same camera.
     app.page.wait_for_timeout(600)  # the autosave writes once changes settle
     app.page.reload()
-    app.wait("() => window.__sketchpose && window.__sketchpose.state.response?.orientation.camera.model === 'perspective'")
+    app.wait("() => window.__sketchpose?.state.response?.orientation.camera.model === 'perspective'")
     app.idle()
     assert app.state()["session"]["choices"]["camera"] == {"model": "perspective", "focal_mm": 24}
-    assert app.page.input_value("#focal-mm") == "24" and app.page.input_value("#camera-model") == "perspective"
+    assert (
+        app.page.input_value("#focal-mm") == "24" and app.page.input_value("#camera-model") == "perspective"
+    )
 
     app.page.select_option("#camera-model", "weak-perspective")
     app.wait("() => window.__sketchpose.state.response?.orientation.camera.model === 'weak-perspective'")

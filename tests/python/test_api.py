@@ -319,7 +319,7 @@ BAD = {
         _req(orient=[{"joint": j, "xy": [10 + 20 * i, 20 + 40 * i]} for i, j in enumerate(TORSO[:6])]),
         "orient",
     ),
-    "mark outside the image": (_req(targets=[{"joint": "LeftHand", "xy": [300, 54]}]), "targets[0].xy"),
+    "mark outside the image": (_req(targets=[{"joint": "LeftHand", "xy": [400, 54]}]), "targets[0].xy"),
     "zero image size": (_req(image={"width": 0, "height": 475}), "image.width"),
     "unknown method": (_req(method="magic"), "method"),
     "unknown camera model": (_req(camera={"model": "fisheye"}), "camera.model"),
@@ -433,3 +433,32 @@ def test_a_pole_puts_the_middle_joint_on_its_side_of_the_limb_in_the_picture(act
         # The limb swivels about its root-to-end line: the end keeps its mark.
         assert best.converged and best.error_px <= plain.error_px + 1.0
         assert np.linalg.norm(pb - b) < 1.0 and np.linalg.norm(pa - a) < 1e-6
+
+
+def test_marks_in_the_margin_outside_the_image_are_posed_to(actor):
+    """A half-body picture's hips below its frame, a hand beyond its edge: up to half the
+    image's width and height outside it, marks are posed to as any. Under weak perspective
+    every mark moved by one shift is the same figure moved in the picture plane: the same
+    fit, every joint drawn the shift away."""
+    shift = np.array([100.0, 200.0])  # the hips (y 326) below the 475 px frame, the hand right of 216 px
+
+    def moved(marks):
+        return [{**m, "xy": (np.add(m["xy"], shift)).tolist()} for m in marks]
+
+    hand = {"joint": "LeftHand", "xy": [198, 54], "via": [{"joint": "LeftForeArm", "xy": [185, 147]}]}
+    base = sp.pose(actor, _req(targets=[hand]))
+    far = sp.pose(
+        actor,
+        _req(
+            orient=moved(_req()["orient"]),
+            targets=[{**hand, "xy": moved([hand])[0]["xy"], "via": moved(hand["via"])}],
+        ),
+    )
+    assert far.orientation.residual_px == pytest.approx(base.orientation.residual_px, abs=1e-6)
+    assert far.limbs[0].solutions[0].error_px == pytest.approx(base.limbs[0].solutions[0].error_px, abs=1e-6)
+    positions = base.solutions[0].positions
+    np.testing.assert_allclose(
+        far.orientation.project(far.solutions[0].positions),
+        base.orientation.project(positions) + shift,
+        atol=1e-6,
+    )

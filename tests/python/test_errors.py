@@ -107,5 +107,6 @@ def test_bad_input_is_exit_2_with_one_line(tmp_path: Path, capsys) -> None:
         main(["pose", str(request), "-o", str(tmp_path / "out")])
     assert info.value.code == 2
     assert capsys.readouterr().err == (
-        "sketchpose: error: orient[0].xy: (9999.0, 1.0) is outside the 216x475 image\n"
+        "sketchpose: error: orient[0].xy: (9999.0, 1.0) is outside the 216x475 image and its margin "
+        "(half its width and height on each side)\n"
     )

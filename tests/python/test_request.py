@@ -178,9 +178,10 @@ ERROR_CASES = [
     (lambda d: d.update(orient=[]), "orient", "got 0"),
     (lambda d: d.pop("orient"), "orient", "orient: is required"),
     (lambda d: d.update(orient={}), "orient", "must be a list"),
-    (lambda d: d["orient"][2].update(xy=[300, 10]), "orient[2].xy",
-     "orient[2].xy: (300.0, 10.0) is outside the 216x475 image"),
-    (lambda d: d["orient"][2].update(xy=[10, -0.5]), "orient[2].xy", "outside the 216x475 image"),
+    (lambda d: d["orient"][2].update(xy=[400, 10]), "orient[2].xy",
+     "orient[2].xy: (400.0, 10.0) is outside the 216x475 image and its margin (half its width and "
+     "height on each side)"),
+    (lambda d: d["orient"][2].update(xy=[10, -238]), "orient[2].xy", "outside the 216x475 image"),
     (lambda d: d["orient"][2].update(xy=[1, 2, 3]), "orient[2].xy", "must be [x, y]"),
     (lambda d: d["orient"][2].update(xy=[1]), "orient[2].xy", "must be [x, y]"),
     (lambda d: d["orient"][2].update(xy="1,2"), "orient[2].xy", "must be [x, y]"),
@@ -238,8 +239,8 @@ ERROR_CASES = [
     (lambda d: d.update(extra=1), "extra", "extra: unknown field"),
     (lambda d: d["targets"].append(copy.deepcopy(d["targets"][0])), "targets[4].joint",
      "'RightHand' has two targets (also targets[0])"),
-    (lambda d: d["targets"][1].update(xy=[217, 3]), "targets[1].xy", "outside the 216x475 image"),
-    (lambda d: d["targets"][2]["via"][0].update(xy=[3, 476]), "targets[2].via[0].xy",
+    (lambda d: d["targets"][1].update(xy=[325, 3]), "targets[1].xy", "outside the 216x475 image"),
+    (lambda d: d["targets"][2]["via"][0].update(xy=[3, 713]), "targets[2].via[0].xy",
      "outside the 216x475 image"),
     (lambda d: d["targets"][0]["via"].append({"joint": "RightForeArm", "xy": [1, 1]}),
      "targets[0].via[1].joint", "marked twice"),
@@ -248,7 +249,7 @@ ERROR_CASES = [
     (lambda d: d["targets"][0]["via"][0].pop("joint"), "targets[0].via[0].joint", "is required"),
     (lambda d: d["targets"][0].update(pole={"xy": [30, 100]}), "targets[0].pole",
      "give a pole or via marks, not both"),
-    (lambda d: d["targets"][0].update(via=[], pole={"xy": [217, 100]}), "targets[0].pole.xy",
+    (lambda d: d["targets"][0].update(via=[], pole={"xy": [325, 100]}), "targets[0].pole.xy",
      "outside the 216x475 image"),
     (lambda d: d["targets"][0].update(via=[], pole={"xy": [30, 100], "joint": "RightForeArm"}),
      "targets[0].pole.joint", "unknown field"),
@@ -346,9 +347,10 @@ def request_with_marks(draw, outside: bool):
     w, h = draw(image_sizes)
 
     def inside_xy():
+        # In the image or its margin: up to half its width and height outside it.
         return [
-            draw(st.floats(0, w, allow_nan=False, allow_infinity=False)),
-            draw(st.floats(0, h, allow_nan=False, allow_infinity=False)),
+            draw(st.floats(-w / 2, 1.5 * w, allow_nan=False, allow_infinity=False)),
+            draw(st.floats(-h / 2, 1.5 * h, allow_nan=False, allow_infinity=False)),
         ]
 
     n_orient = draw(st.integers(5, 9))
@@ -375,10 +377,11 @@ def request_with_marks(draw, outside: bool):
     field, mark = draw(st.sampled_from(places))
     big = st.floats(1e-6, 1e9, allow_nan=False, allow_infinity=False)
     axis = draw(st.integers(0, 1))
-    limit = (w, h)[axis]
-    mark["xy"][axis] = draw(st.one_of(big.map(lambda e: -e), big.map(lambda e, lim=limit: lim + e)))
-    if mark["xy"][axis] == limit or mark["xy"][axis] == 0:  # absorbed by rounding
-        mark["xy"][axis] = -1.0
+    size = (w, h)[axis]
+    low, high = -size / 2, 1.5 * size
+    mark["xy"][axis] = draw(st.one_of(big.map(lambda e, lo=low: lo - e), big.map(lambda e, hi=high: hi + e)))
+    if mark["xy"][axis] in (low, high):  # absorbed by rounding
+        mark["xy"][axis] = -float(size)
     return d, f"{field}.xy"
 
 
@@ -399,7 +402,9 @@ def test_random_marks_outside_the_image_fail_naming_the_field(case) -> None:
     assert err.field == field
     w, h = d["image"]["width"], d["image"]["height"]
     assert str(err).startswith(f"{field}: (")
-    assert str(err).endswith(f"is outside the {w}x{h} image")
+    assert str(err).endswith(
+        f"is outside the {w}x{h} image and its margin (half its width and height on each side)"
+    )
 
 
 @settings(max_examples=100, deadline=None)

@@ -16,7 +16,7 @@ pub enum Error {
     },
     #[error("{field}: {value} is not a finite number")]
     NonFinite { field: String, value: f64 },
-    #[error("{field}: ({x}, {y}) is outside the {width}x{height} image")]
+    #[error("{field}: ({x}, {y}) is outside the {width}x{height} image and its margin (half its width and height on each side)")]
     MarkOutsideImage {
         field: String,
         x: f64,

@@ -62,6 +62,6 @@ pub use crate::skeleton::{forward_tree, Joint, Pose, Segment, Skeleton};
 pub use crate::solutions::{best_combinations, enumerate_limb, fits_as_well, LimbSolution};
 pub use crate::solve::{
     solve, solve_in_view, solve_views, BodySolution, LimbResult, Mark, Request, Response, Target,
-    ViewChoice, MAX_CAMERA_PX, MAX_IMAGE_SIDE_PX, MAX_SOLUTIONS, RIGID_RETRY_PX,
+    ViewChoice, MARK_MARGIN, MAX_CAMERA_PX, MAX_IMAGE_SIDE_PX, MAX_SOLUTIONS, RIGID_RETRY_PX,
 };
 pub use crate::torso::{start_pose, Torso, TorsoStart};

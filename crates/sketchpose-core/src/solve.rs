@@ -30,6 +30,11 @@ const WORSE_FIT_J: f64 = 1e9;
 /// long before they overflow.
 pub const MAX_IMAGE_SIDE_PX: f64 = 1e6;
 
+/// How far outside the image a mark may lie, as a share of its width (left and right) and
+/// height (above and below): a half-body photograph's hips below its frame, a hand beyond
+/// its edge. The camera stays the picture's (its principal point the image's centre).
+pub const MARK_MARGIN: f64 = 0.5;
+
 /// The largest focal length and principal-point coordinate, pixels: a hundred times
 /// the largest image.
 pub const MAX_CAMERA_PX: f64 = 1e8;
@@ -913,7 +918,8 @@ fn validate_marks(skeleton: &Skeleton, request: &Request) -> Result<(), Error> {
                 value: *v,
             });
         }
-        if pixel.x < 0.0 || pixel.y < 0.0 || pixel.x > width || pixel.y > height {
+        let (mx, my) = (width * MARK_MARGIN, height * MARK_MARGIN);
+        if pixel.x < -mx || pixel.y < -my || pixel.x > width + mx || pixel.y > height + my {
             return Err(Error::MarkOutsideImage {
                 field: format!("{}.xy", field()),
                 x: pixel.x,

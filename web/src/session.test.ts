@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { buildRequest, freshChoices, History, insideImage, parseSessionFile, removeMark, setMark, toSessionFile, type Session } from "./session";
+import { buildRequest, clampToImage, freshChoices, History, insideImage, MARK_MARGIN, parseSessionFile, removeMark, setMark, toSessionFile, type Session } from "./session";
 
 const picture = { name: "p.png", width: 100, height: 200, url: "data:image/png;base64,AAAA" };
 const via = (t: string) => ({ LeftHand: ["LeftForeArm"], LeftFoot: ["LeftLeg"] })[t] ?? [];
@@ -89,6 +89,16 @@ describe("marks", () => {
     expect(insideImage([100, 200], picture)).toBe(true);
     expect(insideImage([-0.5, 50], picture)).toBe(false);
     expect(insideImage([50, 200.5], picture)).toBe(false);
+  });
+
+  it("admits the margin around the picture when it is shown, half its size, and no more", () => {
+    // The 100 x 200 picture's margin: 50 px left and right, 100 px above and below.
+    expect(insideImage([-50, 50], picture, MARK_MARGIN)).toBe(true);
+    expect(insideImage([150, 300], picture, MARK_MARGIN)).toBe(true);
+    expect(insideImage([-50.5, 50], picture, MARK_MARGIN)).toBe(false);
+    expect(insideImage([50, 300.5], picture, MARK_MARGIN)).toBe(false);
+    expect(clampToImage([-80, 900], picture, MARK_MARGIN)).toEqual([-50, 300]);
+    expect(clampToImage([-80, 900], picture)).toEqual([0, 200]);
   });
 });
 

@@ -127,10 +127,17 @@ export function removeMark(marks: Mark[], joint: string): Mark[] {
   return marks.filter((m) => m.joint !== joint);
 }
 
-export const insideImage = ([x, y]: XY, p: Picture): boolean => x >= 0 && y >= 0 && x <= p.width && y <= p.height;
+/** How far outside the picture a mark may lie, as a share of its width (left and right)
+ * and height (above and below): the request's bound (docs/request-v1.md, MARK_MARGIN). */
+export const MARK_MARGIN = 0.5;
 
-export function clampToImage(xy: XY, p: Picture): XY {
-  return [Math.min(Math.max(xy[0], 0), p.width), Math.min(Math.max(xy[1], 0), p.height)];
+/** Whether a point lies on the picture or within `margin` (a share of its size) around it. */
+export const insideImage = ([x, y]: XY, p: Picture, margin = 0): boolean =>
+  x >= -margin * p.width && y >= -margin * p.height && x <= (1 + margin) * p.width && y <= (1 + margin) * p.height;
+
+export function clampToImage([x, y]: XY, p: Picture, margin = 0): XY {
+  const [mx, my] = [margin * p.width, margin * p.height];
+  return [Math.min(Math.max(x, 0 - mx), p.width + mx), Math.min(Math.max(y, 0 - my), p.height + my)];
 }
 
 /** Undo and redo over snapshots of the marks and choices. */

@@ -12,7 +12,7 @@ import { useDefaultActor } from "../app/rig";
 import { openRig } from "../app/rigopen";
 import { state } from "../app/state";
 import { focalPx } from "../session";
-import { display, toggleBodyOnPicture, toggleSkeleton } from "./display";
+import { display, marginShown, toggleBeyondFrame, toggleBodyOnPicture, toggleSkeleton } from "./display";
 import { $ } from "./dom";
 
 function onFile(input: HTMLInputElement, use: (f: File) => Promise<void>): void {
@@ -62,6 +62,7 @@ export function listenControls(): void {
   focal.onchange = () => chooseFocal(Number(focal.value));
   $("body-on-picture").onclick = toggleBodyOnPicture;
   $("skeleton").onclick = toggleSkeleton;
+  $("beyond-frame").onclick = toggleBeyondFrame;
   $("error-close").onclick = () => showError(null);
   $("notice-undo").onclick = undo;
   $("notice-close").onclick = () => ($("notice").hidden = true);
@@ -96,6 +97,7 @@ export function renderControls(): void {
   $("focal-px").textContent = camera.model === "perspective" ? `(${Math.round(focalPx(camera.focal_mm, state.session.picture))} px)` : "";
   $("body-on-picture").classList.toggle("on", display.bodyOnPicture);
   $("skeleton").classList.toggle("on", display.skeleton);
+  $("beyond-frame").classList.toggle("on", marginShown() > 0);
   $<HTMLButtonElement>("default-actor").disabled = state.actorId === "default";
   $<HTMLButtonElement>("undo").disabled = !history.canUndo;
   $<HTMLButtonElement>("redo").disabled = !history.canRedo;

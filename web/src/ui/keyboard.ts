@@ -8,7 +8,7 @@ import { mapping, undoMapping } from "../app/mapping";
 import { select } from "../app/selection";
 import { state } from "../app/state";
 import { removeMark } from "../session";
-import { toggleBodyOnPicture, toggleSkeleton } from "./display";
+import { toggleBeyondFrame, toggleBodyOnPicture, toggleSkeleton } from "./display";
 import { $ } from "./dom";
 
 const keyToBone = new Map<string, BoneName>(BONE_NAMES.map((n) => [BONES[n].key, n]));
@@ -36,6 +36,7 @@ export function listenKeyboard(): void {
           backspace: removeSelected,
           m: toggleMirror,
           b: toggleBodyOnPicture,
+          o: toggleBeyondFrame,
           k: toggleSkeleton,
           ".": () => {
             const t = limbOf(state.selected) ?? state.response?.limbs[0]?.target;

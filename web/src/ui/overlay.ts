@@ -30,6 +30,8 @@ export interface OverlayScene {
   behind: boolean[];
   /** The reference pose's joints in picture pixels (the posed joints' order), or null. */
   reference?: XY[] | null;
+  /** The margin around the picture shown, where marks may go (a share of its size; 0: none). */
+  margin?: number;
 }
 
 export class Overlay {
@@ -64,9 +66,23 @@ export class Overlay {
     ctx.setTransform(ratio, 0, 0, ratio, 0, 0);
     ctx.clearRect(0, 0, w, h);
     const m = CONFIG.pictureMarginPx;
-    const inner = fitImage(scene.imageSize[0], scene.imageSize[1], w - 2 * m.side, h - m.top - m.bottom);
-    this.fit = { ...inner, dx: inner.dx + m.side, dy: inner.dy + m.top };
+    const [iw, ih] = scene.imageSize;
+    const share = scene.margin ?? 0;
+    // The picture and its margin fitted as one, so that the margin can be clicked.
+    const inner = fitImage(iw * (1 + 2 * share), ih * (1 + 2 * share), w - 2 * m.side, h - m.top - m.bottom);
+    this.fit = { ...inner, dx: inner.dx + m.side + share * iw * inner.scale, dy: inner.dy + m.top + share * ih * inner.scale };
     const f = this.fit;
+    if (share > 0) {
+      const [x0, y0] = toCanvas(f, [-share * iw, -share * ih]);
+      const [bw, bh] = [iw * (1 + 2 * share) * f.scale, ih * (1 + 2 * share) * f.scale];
+      ctx.fillStyle = "#ebebe5";
+      ctx.fillRect(x0, y0, bw, bh);
+      ctx.strokeStyle = "#b8b8ae";
+      ctx.lineWidth = 1;
+      ctx.setLineDash([4, 4]);
+      ctx.strokeRect(x0 + 0.5, y0 + 0.5, bw - 1, bh - 1);
+      ctx.setLineDash([]);
+    }
     ctx.fillStyle = "#fff";
     ctx.fillRect(f.dx, f.dy, scene.imageSize[0] * f.scale, scene.imageSize[1] * f.scale);
     if (scene.image) ctx.drawImage(scene.image, f.dx, f.dy, scene.imageSize[0] * f.scale, scene.imageSize[1] * f.scale);

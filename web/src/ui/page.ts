@@ -12,7 +12,7 @@ import { renderLimbs } from "./limbs";
 import { MAPPED_COLOR, renderMapping } from "./mapping";
 import { referencePixels, referencePositions, renderReference } from "./reference";
 import type { BodyOnPicture } from "./body/onpicture";
-import { display } from "./display";
+import { display, marginShown } from "./display";
 import type { Overlay } from "./overlay";
 import { renderStatus, showErrorBanner, showNoticeBanner } from "./status";
 import type { Cue, View3D } from "./view3d";
@@ -55,6 +55,7 @@ export class Page implements View {
       posed: state.posed,
       behind: behind(),
       reference: referencePixels(),
+      margin: marginShown(),
     });
     const on = display.bodyOnPicture && this.view3d && this.bodyOnPicture && state.posed && state.response;
     if (on) {

@@ -1,6 +1,7 @@
 // The pointer on the picture: a click marks the selected joint, a drag moves a mark. While
 // a mark moves only the picture is redrawn; the rest follows each re-solve. A click beside
-// the picture places nothing (a mark dragged past its edge stops at the edge).
+// the picture places nothing (a mark dragged past its edge stops at the edge), unless the
+// margin around it is shown (O, or a mark there): then up to the margin's edge.
 import { changed } from "../app/autosave";
 import { drag } from "../app/drag";
 import { edit, history, snapshot } from "../app/history";
@@ -9,6 +10,7 @@ import { solve } from "../app/solve";
 import { state } from "../app/state";
 import { clampToImage, insideImage, setMark } from "../session";
 import type { XY } from "../types";
+import { marginShown } from "./display";
 import { toImage } from "./overlay";
 import type { Page } from "./page";
 
@@ -18,7 +20,8 @@ export function listenPointer(page: Page): void {
     const r = canvas.getBoundingClientRect();
     return [e.clientX - r.left, e.clientY - r.top];
   };
-  const imagePoint = (e: PointerEvent): XY => clampToImage(toImage(page.overlay.fit, canvasPoint(e)), state.session.picture);
+  const imagePoint = (e: PointerEvent): XY =>
+    clampToImage(toImage(page.overlay.fit, canvasPoint(e)), state.session.picture, marginShown());
 
   canvas.addEventListener("pointerdown", (e) => {
     if (e.button !== 0) return;
@@ -28,7 +31,7 @@ export function listenPointer(page: Page): void {
       drag.start = snapshot(); // recorded for undo only if the mark moves
       state.selected = hit;
       drag.joint = hit;
-    } else if (state.selected && insideImage(xy, state.session.picture)) {
+    } else if (state.selected && insideImage(xy, state.session.picture, marginShown())) {
       const joint = state.selected;
       drag.advanceAfter = state.session.marks.some((m) => m.joint === joint) ? null : joint;
       edit(() => (state.session.marks = setMark(state.session.marks, joint, xy)));

@@ -7,9 +7,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import sketchpose as sp
 from conftest import App
 from PIL import Image
+
+import sketchpose as sp
 
 ROOT = Path(__file__).resolve().parents[2]
 DRAWING = ROOT / "python" / "sketchpose" / "data" / "char4" / "texture.png"

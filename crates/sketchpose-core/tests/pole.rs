@@ -229,7 +229,11 @@ fn a_pole_without_a_middle_joint_or_beside_via_marks_names_its_field() {
     request.targets[0].pole = Some(Vector2::new(400.0, 100.0));
     let e = solve(&s, &request).unwrap_err();
     assert_eq!(e.field(), "targets[0].pole.xy", "{e}");
-    assert!(e.to_string().contains("outside the 216x475 image and its margin"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("outside the 216x475 image and its margin"),
+        "{e}"
+    );
     // Within it, a pole is taken as any.
     let request = one_limb(&s, "LeftHand", Some(Vector2::new(300.0, 100.0)));
     assert!(solve(&s, &request).is_ok());

@@ -42,7 +42,8 @@ export type Vec3 = [number, number, number];
  * eyes and ears, ``Nose``, ``LeftEye``, ``RightEye``, ``LeftEar``, ``RightEar``, which
  * the head turns to face after the limbs are posed; an actor with a head role gets the
  * sites when it lacks them, ``docs/algorithms.md``, "Face marks").
- * Every mark, pole hints included, must lie inside the image.
+ * Every mark, pole hints included, must lie inside the image or within ``MARK_MARGIN``
+ * (half the image's width and height) outside it.
  * Instances are immutable; use ``model_copy(update=...)`` to derive a variant.
  */
 export interface PoseRequest {

@@ -148,6 +148,43 @@ def test_a_session_is_posed_again_and_a_moved_hand_is_its_largest_row(tmp_path):
     assert rows[0].joint in actor.chain("LeftHand") and rows[0].angle_deg > 5
 
 
+def test_a_photo_session_is_posed_again_through_its_camera(tmp_path):
+    """The page's photo camera (35 mm-equivalent focal length) is the request's pinhole of
+    ``focal_px = focal_mm * diagonal / 43.27``: the session posed again is the pose of that
+    request, and not the drawing's."""
+    import sketchpose as sp
+
+    marks = _demo_marks()
+    photo = _session(marks)
+    photo["choices"] = {
+        "view": 0,
+        "limbs": {},
+        "proportions": "actor",
+        "camera": {"model": "perspective", "focal_mm": 35},
+    }
+    (tmp_path / "photo.json").write_text(json.dumps(photo))
+    actor = Actor.default()
+    again = read_pose(str(tmp_path / "photo.json"), actor)
+    req = demo_request()
+    focal = 35 * math.hypot(req.image.width, req.image.height) / math.hypot(36, 24)
+    camera = {"model": "perspective", "focal_px": focal}
+    direct = sp.pose(actor, {**req.to_json(), "camera": camera, "proportions": "actor", "solutions": 8})
+    drawn = dict(photo, choices={**photo["choices"], "camera": {"model": "weak-perspective", "focal_mm": 35}})
+    (tmp_path / "drawn.json").write_text(json.dumps(drawn))
+    # No limb chosen in the session: each limb's first solution, over the best body's torso.
+    best = direct.solutions[0]
+    rotations = [best.world_rotations[0], *best.local_rotations[1:]]  # the root's in the world
+    for limb in direct.limbs:
+        for joint, q in zip(limb.chain[:-1], limb.solutions[0].local_rotations, strict=True):
+            rotations[actor.names.index(joint)] = q
+    assert max(rotation_angle_deg(q, r) for q, r in zip(again.local_rotations, rotations, strict=True)) < 1e-6
+    assert max(r.angle_deg for r in differences(again, read_pose(str(tmp_path / "drawn.json"), actor))) > 1
+    bad = dict(photo, choices={**photo["choices"], "camera": {"model": "perspective", "focal_mm": 0}})
+    (tmp_path / "bad.json").write_text(json.dumps(bad))
+    with pytest.raises(sp.InputError, match=r"session\.choices\.camera"):
+        read_pose(str(tmp_path / "bad.json"), actor)
+
+
 def _fails(tmp_path: Path, *args: str) -> str:
     out = tmp_path / "never"
     r = run("compare", *args, "-o", str(out))

@@ -25,6 +25,29 @@ _ORIENT = ("Hips", "Spine1", "Neck", "RightArm", "LeftArm", "RightUpLeg", "LeftU
 _TARGETS = ("Head", "RightHand", "LeftHand", "RightFoot", "LeftFoot")
 _VIA = ("RightForeArm", "LeftForeArm", "RightLeg", "LeftLeg")
 _SOLUTIONS = 8  # as many as the page asks for (web/src/config.ts)
+_FULL_FRAME_DIAGONAL_MM = math.hypot(36.0, 24.0)
+"""What a 35 mm-equivalent focal length refers to (web/src/session.ts, ``focalPx``)."""
+_FOCAL_MM = (8.0, 800.0)  # the page's FOCAL_MM_RANGE
+
+
+def _camera(source: str, choices: Mapping[str, Any], size: list[Any]) -> dict[str, Any]:
+    """The request's camera for the page's choice: a drawing's weak perspective (sessions
+    saved before the choice existed were drawings), or a photo's pinhole of the 35 mm-
+    equivalent ``focal_mm``, across the picture's diagonal."""
+    c = choices.get("camera")
+    if c is None:
+        return {"model": "weak-perspective"}
+    mm = c.get("focal_mm") if isinstance(c, dict) else None
+    model = c.get("model") if isinstance(c, dict) else None
+    ok = isinstance(mm, (int, float)) and _FOCAL_MM[0] <= mm <= _FOCAL_MM[1]
+    if model not in ("weak-perspective", "perspective") or not ok:
+        raise InputError(
+            f"{source}: session.choices.camera",
+            'must be {model: "weak-perspective" | "perspective", focal_mm: 8 to 800}',
+        )
+    if model == "weak-perspective":
+        return {"model": model}
+    return {"model": model, "focal_px": mm * math.hypot(*size) / _FULL_FRAME_DIAGONAL_MM}
 
 
 def _marks_as(actor: Actor) -> dict[str, str]:
@@ -100,7 +123,7 @@ def pose_of_session(
         "version": 1,
         "actor": "default",
         "image": {"width": size[0], "height": size[1]},
-        "camera": {"model": "weak-perspective"},
+        "camera": _camera(source, choices, size),
         "orient": [{"joint": mapped[j], "xy": marks[j]} for j in _ORIENT if j in marks and j in mapped],
         "targets": [
             {

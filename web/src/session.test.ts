@@ -1,11 +1,11 @@
 import { describe, expect, it } from "vitest";
-import { buildRequest, History, insideImage, parseSessionFile, removeMark, setMark, toSessionFile, type Session } from "./session";
+import { buildRequest, clampToImage, freshChoices, History, insideImage, MARK_MARGIN, parseSessionFile, removeMark, setMark, toSessionFile, type Session } from "./session";
 
 const picture = { name: "p.png", width: 100, height: 200, url: "data:image/png;base64,AAAA" };
 const via = (t: string) => ({ LeftHand: ["LeftForeArm"], LeftFoot: ["LeftLeg"] })[t] ?? [];
 
 function session(marks: Session["marks"]): Session {
-  return { picture, marks, choices: { view: 0, limbs: {}, proportions: "drawing" as const }, rig: null };
+  return { picture, marks, choices: freshChoices(), rig: null, reference: null };
 }
 
 const torso: Session["marks"] = [
@@ -30,7 +30,7 @@ describe("buildRequest", () => {
     expect(out.request.targets).toEqual([{ joint: "LeftHand", xy: [80, 100], via: [{ joint: "LeftForeArm", xy: [70, 80] }] }]);
     expect(out.request.image).toEqual({ width: 100, height: 200 });
     expect(out.request.proportions).toBe("drawing"); // a new session's default
-    const actor = buildRequest({ ...session(marks), choices: { view: 0, limbs: {}, proportions: "actor" } }, via);
+    const actor = buildRequest({ ...session(marks), choices: freshChoices("actor") }, via);
     expect("request" in actor && actor.request.proportions).toBe("actor");
   });
 
@@ -90,6 +90,16 @@ describe("marks", () => {
     expect(insideImage([-0.5, 50], picture)).toBe(false);
     expect(insideImage([50, 200.5], picture)).toBe(false);
   });
+
+  it("admits the margin around the picture when it is shown, half its size, and no more", () => {
+    // The 100 x 200 picture's margin: 50 px left and right, 100 px above and below.
+    expect(insideImage([-50, 50], picture, MARK_MARGIN)).toBe(true);
+    expect(insideImage([150, 300], picture, MARK_MARGIN)).toBe(true);
+    expect(insideImage([-50.5, 50], picture, MARK_MARGIN)).toBe(false);
+    expect(insideImage([50, 300.5], picture, MARK_MARGIN)).toBe(false);
+    expect(clampToImage([-80, 900], picture, MARK_MARGIN)).toEqual([-50, 300]);
+    expect(clampToImage([-80, 900], picture)).toEqual([0, 200]);
+  });
 });
 
 describe("History", () => {
@@ -109,8 +119,39 @@ describe("History", () => {
 describe("session file", () => {
   it("round-trips", () => {
     const s = session(torso);
-    s.choices = { view: 1, limbs: { LeftHand: 2 }, proportions: "actor" };
+    s.choices = { ...freshChoices("actor", { model: "perspective", focal_mm: 28 }), view: 1, limbs: { LeftHand: 2 } };
     expect(parseSessionFile(toSessionFile(s))).toEqual(s);
+  });
+
+  it("names a photo's camera by its 35 mm-equivalent focal length, in the picture's pixels", () => {
+    // A 3000 x 2000 photo has a 35 mm frame's shape: 50 mm on it is 50/36 of its width.
+    const photo = { ...session(torso), picture: { ...picture, width: 3000, height: 2000 } };
+    photo.choices = freshChoices("actor", { model: "perspective", focal_mm: 50 });
+    const r = buildRequest(photo, via);
+    expect("request" in r && r.request.camera).toEqual({ model: "perspective", focal_px: expect.closeTo((50 / 36) * 3000, 9) });
+    const drawn = buildRequest({ ...photo, choices: freshChoices() }, via);
+    expect("request" in drawn && drawn.request.camera).toEqual({ model: "weak-perspective" });
+    const bad = JSON.parse(toSessionFile(photo));
+    bad.choices.camera.focal_mm = 0;
+    expect(() => parseSessionFile(JSON.stringify(bad))).toThrow(/^session\.choices\.camera: /);
+  });
+
+  it("carries the reference pose compared with; a session from before it has none; a bad one names the field", () => {
+    const reference = {
+      source: "clip.bvh:3",
+      names: ["Hips", "Spine"],
+      parents: [null, 0],
+      local_rotations: [[0, 0, 0, 1], [0, 0.6, 0, 0.8]] as [number, number, number, number][],
+      positions: [[0, 1, 0], [0, 1.2, 0]] as [number, number, number][],
+    };
+    const s = { ...session(torso), reference };
+    expect(parseSessionFile(toSessionFile(s)).reference).toEqual(reference);
+    const old = JSON.parse(toSessionFile(session(torso)));
+    delete old.reference;
+    expect(parseSessionFile(JSON.stringify(old)).reference).toBeNull();
+    const short = JSON.parse(toSessionFile(s));
+    short.reference.parents = [null];
+    expect(() => parseSessionFile(JSON.stringify(short))).toThrow(/^session\.reference: /);
   });
 
   it("keeps the proportions chosen; a session from before the choice was posed with the actor's", () => {

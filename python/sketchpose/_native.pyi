@@ -10,6 +10,8 @@ import numpy.typing as npt
 from typing_extensions import NotRequired
 
 __all__ = [
+    "MARK_MARGIN",
+    "MAX_IMAGE_SIDE_PX",
     "PRIOR_J_PER_NAT",
     "Skeleton",
     "__version__",
@@ -26,6 +28,10 @@ __all__ = [
 __version__: str
 PRIOR_J_PER_NAT: float
 """What one nat of a limb's surprise under the learned pose prior costs, joules."""
+MARK_MARGIN: float
+"""How far outside the image a mark may lie, as a share of its width and height."""
+MAX_IMAGE_SIDE_PX: float
+"""The widest and tallest image a request may have, pixels."""
 
 @final
 class Skeleton:

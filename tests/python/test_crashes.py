@@ -240,3 +240,11 @@ def test_warnings_of_a_failing_load_are_not_printed(tmp_path: Path) -> None:
 
     path = _robot_with(tmp_path, change)
     one_error_line(run("actor", str(path)), "actor")
+
+
+def test_the_requests_bounds_are_the_cores() -> None:
+    """The request model checks the core's bounds before the core does: the same numbers."""
+    from sketchpose import _native
+    from sketchpose.request import MARK_MARGIN
+
+    assert (MARK_MARGIN, MAX_IMAGE_SIDE_PX) == (_native.MARK_MARGIN, _native.MAX_IMAGE_SIDE_PX)

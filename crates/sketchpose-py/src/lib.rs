@@ -16,6 +16,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     panics::install_hook();
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("PRIOR_J_PER_NAT", sketchpose_core::PRIOR_J_PER_NAT)?;
+    m.add("MARK_MARGIN", sketchpose_core::MARK_MARGIN)?;
+    m.add("MAX_IMAGE_SIDE_PX", sketchpose_core::MAX_IMAGE_SIDE_PX)?;
     m.add_class::<skeleton::PySkeleton>()?;
     m.add_function(wrap_pyfunction!(solve::solve, m)?)?;
     m.add_function(wrap_pyfunction!(solve::solve_frames, m)?)?;

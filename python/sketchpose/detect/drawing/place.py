@@ -157,6 +157,6 @@ def place_marks(
     orient = [mark("Neck", neck, c * _ROOT_CONFIDENCE), mark("Hips", hips, c * _ROOT_CONFIDENCE), *orient]
     notes = (
         "labelled as a front view (the character's right on the image's left); "
-        "Marks.mirrored() is the back view's labelling",
+        "a figure seen from behind has left and right the other way round (the mirrored labelling)",
     )
     return Marks(size[0], size[1], tuple(orient), tuple(targets), notes=notes)

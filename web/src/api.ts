@@ -1,5 +1,6 @@
 // The JSON API client (python/sketchpose/server.py). Every failure is an ApiError with the
 // server's {"error": {"type", "message"}} or a description of what went wrong on the way.
+import type { DetectAnswer, DetectKind } from "./detect";
 import type { Reference } from "./reference";
 import type { ActorJson, DemoJson, PoseRequest, PoseResponse, RigJoints } from "./types";
 
@@ -79,6 +80,13 @@ export class ApiClient {
     if (options.frame !== undefined) query.set("frame", String(options.frame));
     if (options.rigSha256) query.set("rig_sha256", options.rigSha256);
     return this.call("POST", `/api/reference?${query}`, { body: form });
+  }
+
+  /** The marks the server's detector finds on a picture (`kind`: what to read it as). */
+  detect(file: Blob, name: string, kind: DetectKind): Promise<DetectAnswer> {
+    const form = new FormData();
+    form.append("file", file, name);
+    return this.call("POST", `/api/detect?kind=${kind}`, { body: form });
   }
 
   /** The pose the page shows (its "Export pose" document) as a file in the actor's own

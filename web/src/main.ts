@@ -7,6 +7,7 @@ import { pickJoint } from "./app/selection";
 import { attachView } from "./app/view";
 import "./style.css";
 import { listenControls } from "./ui/controls";
+import { listenDetect } from "./ui/detect";
 import { $ } from "./ui/dom";
 import { listenKeyboard } from "./ui/keyboard";
 import { listenMapping } from "./ui/mapping";
@@ -35,6 +36,7 @@ const page: Page = new Page(
 attachView(page);
 listenPointer(page);
 listenControls();
+listenDetect(page.overlay);
 listenMapping();
 listenKeyboard();
 new ResizeObserver(() => page.render()).observe($("picture"));

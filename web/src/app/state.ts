@@ -2,6 +2,7 @@
 // tests and the console read it as window.__sketchpose.state.
 import { BONE_NAMES } from "../bones";
 import type { Posed } from "../compose";
+import type { Detection } from "../detect";
 import type { Reference } from "../reference";
 import { freshChoices, type Choices, type Picture, type RigRef, type Session } from "../session";
 import type { ActorJson, Mark, PoseResponse } from "../types";
@@ -23,6 +24,8 @@ export interface State {
   /** A second pose compared with the one shown (app/reference.ts). */
   reference: Reference | null;
   error: string | null;
+  /** The marks *Detect marks* placed last, on `picture`, with their confidences (app/detect.ts). */
+  detected: (Detection & { picture: Picture }) | null;
   /** Completed solves; for each success, the time from sending it to the redrawn views (ms),
    * split into the API round trip and the compose + redraw of both views. */
   solves: number;
@@ -46,6 +49,7 @@ export const state: State = {
   missing: null,
   reference: null,
   error: null,
+  detected: null,
   solves: 0,
   timings: [],
 };

@@ -12,6 +12,7 @@ import { renderLimbs } from "./limbs";
 import { MAPPED_COLOR, renderMapping } from "./mapping";
 import { referencePixels, referencePositions, renderReference } from "./reference";
 import type { BodyOnPicture } from "./body/onpicture";
+import { drawConfidence } from "./detect";
 import { display } from "./display";
 import type { Overlay } from "./overlay";
 import { renderStatus, showErrorBanner, showNoticeBanner } from "./status";
@@ -56,6 +57,7 @@ export class Page implements View {
       behind: behind(),
       reference: referencePixels(),
     });
+    drawConfidence(this.overlay);
     const on = display.bodyOnPicture && this.view3d && this.bodyOnPicture && state.posed && state.response;
     if (on) {
       const body = this.view3d!.body;

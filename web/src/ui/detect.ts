@@ -39,7 +39,7 @@ export function listenDetect(overlay: Overlay): void {
 export function drawConfidence(overlay: Overlay): void {
   const ctx = overlay.canvas.getContext("2d")!;
   ctx.save();
-  ctx.font = "11px system-ui, sans-serif";
+  ctx.font = "bold 11px system-ui, sans-serif";
   ctx.lineWidth = 2;
   for (const m of state.session.marks) {
     const c = confidenceOf(m);
@@ -47,14 +47,21 @@ export function drawConfidence(overlay: Overlay): void {
     const [x, y] = toCanvas(overlay.fit, m.xy);
     const r = CONFIG.markRadiusPx + 4;
     ctx.strokeStyle = ctx.fillStyle = CONFIG.colors[roleOf(m.joint) ?? "orient"];
-    ctx.globalAlpha = Math.max(0.15, c);
+    ctx.globalAlpha = Math.max(0.35, c);
     ctx.setLineDash(c < LOW ? [3, 3] : []);
     ctx.beginPath();
     ctx.arc(x, y, r, 0, 2 * Math.PI);
     ctx.stroke();
     if (c < LOW) {
+      // Dark on a white outline: legible on any picture.
       ctx.globalAlpha = 1;
+      ctx.setLineDash([]);
+      ctx.lineWidth = 3;
+      ctx.strokeStyle = "#fff";
+      ctx.fillStyle = "#222";
+      ctx.strokeText(percent(c), x + r + 2, y - r);
       ctx.fillText(percent(c), x + r + 2, y - r);
+      ctx.lineWidth = 2;
     }
   }
   ctx.restore();

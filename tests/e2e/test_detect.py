@@ -79,7 +79,8 @@ def test_detect_marks_on_the_demo_drawing_then_undo(app: App, artifacts: Path) -
     hand = marks["LeftHand"]
     app.page.mouse.move(*app.client_xy(hand))
     title = app.page.get_attribute("#overlay", "title")
-    assert title == f"left hand: detected, confidence {round(expected['confidence']['LeftHand'] * 100)} %", title
+    share = round(expected["confidence"]["LeftHand"] * 100)
+    assert title == f"left hand: detected, confidence {share} %", title
     app.shot(artifacts / "40-detected-marks.png")
 
     app.page.click("#undo")
@@ -100,7 +101,7 @@ def test_detected_marks_are_edited_as_any(app: App) -> None:
     assert set(before) - set(after) == {"LeftHand"}
     assert app.state()["posed"] is not None  # the torso's marks are all there still
     app.page.keyboard.press("Control+z")
-    app.wait("() => window.__sketchpose.state.session.marks.length === %d" % len(before))
+    app.wait(f"() => window.__sketchpose.state.session.marks.length === {len(before)}")
     assert _marks(app) == before
 
 

@@ -34,9 +34,14 @@ def _marks(app: App) -> dict[str, list[float]]:
     return {m["joint"]: m["xy"] for m in app.state()["session"]["marks"]}
 
 
+CAMERA_OF = {"drawing": "weak-perspective", "photo": "perspective"}
+"""The side panel's *Picture* choice that has the page detect each kind."""
+
+
 def _detect(app: App, kind: str) -> None:
     app.idle()
-    app.page.select_option("#detect-kind", kind)
+    app.page.select_option("#camera-model", CAMERA_OF[kind])
+    app.idle()
     app.page.click("#detect-marks")
     # The button is disabled while the server detects.
     app.wait("() => !document.getElementById('detect-marks').disabled")

@@ -1,7 +1,8 @@
-// The session: the picture, its marks and the user's choices, as plain data; undo/redo;
-// the request built from it; and the session file.
+// The session: the picture, its marks, the user's choices and the reference pose compared
+// with, as plain data; undo/redo; the request built from it; and the session file.
 import { BONES, isBone, roleOf } from "./bones";
 import { CONFIG } from "./config";
+import type { Reference } from "./reference";
 import type { Mark, PoseRequest, XY } from "./types";
 
 export interface Picture {
@@ -14,6 +15,26 @@ export interface Picture {
 
 export type Proportions = "drawing" | "actor";
 
+/** How the picture was taken: a drawing (weak perspective, the server's default) or a photo
+ * (a pinhole camera) of `focal_mm`, its focal length as on a 35 mm camera (kept for a
+ * drawing too, so switching back and forth keeps it). */
+export interface CameraChoice {
+  model: "weak-perspective" | "perspective";
+  focal_mm: number;
+}
+
+export const DRAWING_CAMERA: CameraChoice = { model: "weak-perspective", focal_mm: 50 };
+/** The diagonal of a 35 mm frame (36 x 24 mm), which "35 mm equivalent" focal lengths refer to. */
+const FULL_FRAME_DIAGONAL_MM = Math.hypot(36, 24);
+/** The focal lengths the page offers, mm (35 mm equivalent): a fisheye to a long telephoto. */
+export const FOCAL_MM_RANGE = [8, 800] as const;
+
+/** A 35 mm-equivalent focal length in the picture's pixels: the same angle of view across
+ * its diagonal as across a 35 mm frame's. */
+export function focalPx(focalMm: number, p: Pick<Picture, "width" | "height">): number {
+  return (focalMm * Math.hypot(p.width, p.height)) / FULL_FRAME_DIAGONAL_MM;
+}
+
 export interface Choices {
   /** 0: the chosen orientation, 1: the depth-mirrored alternative. */
   view: number;
@@ -23,11 +44,13 @@ export interface Choices {
    * so a drawn figure stands as drawn, its limbs in the picture plane, one solution each;
    * "actor": the actor's own bones, whose limbs may point into depth, with alternatives. */
   proportions: Proportions;
+  camera: CameraChoice;
 }
 
-/** A new picture's choices: the first solutions in the chosen view, `proportions` kept. */
-export function freshChoices(proportions: Proportions = "drawing"): Choices {
-  return { view: 0, limbs: {}, proportions };
+/** A new picture's choices: the first solutions in the chosen view, `proportions` and the
+ * camera kept. */
+export function freshChoices(proportions: Proportions = "drawing", camera: CameraChoice = DRAWING_CAMERA): Choices {
+  return { view: 0, limbs: {}, proportions, camera: { ...camera } };
 }
 
 /** An uploaded rig, by its file's name and SHA-256: a session names the rig it was posed
@@ -45,6 +68,8 @@ export interface Session {
   choices: Choices;
   /** null: the default actor. */
   rig: RigRef | null;
+  /** The pose compared with (app/reference.ts), or null. */
+  reference: Reference | null;
 }
 
 export const SESSION_FORMAT = "sketchpose-session";
@@ -79,7 +104,10 @@ export function buildRequest(
       version: 1,
       actor,
       image: { width: s.picture.width, height: s.picture.height },
-      camera: { model: "weak-perspective" },
+      camera:
+        s.choices.camera.model === "perspective"
+          ? { model: "perspective", focal_px: focalPx(s.choices.camera.focal_mm, s.picture) }
+          : { model: "weak-perspective" },
       orient,
       targets,
       solutions: CONFIG.solutions,
@@ -99,10 +127,17 @@ export function removeMark(marks: Mark[], joint: string): Mark[] {
   return marks.filter((m) => m.joint !== joint);
 }
 
-export const insideImage = ([x, y]: XY, p: Picture): boolean => x >= 0 && y >= 0 && x <= p.width && y <= p.height;
+/** How far outside the picture a mark may lie, as a share of its width (left and right)
+ * and height (above and below): the request's bound (docs/request-v1.md, MARK_MARGIN). */
+export const MARK_MARGIN = 0.5;
 
-export function clampToImage(xy: XY, p: Picture): XY {
-  return [Math.min(Math.max(xy[0], 0), p.width), Math.min(Math.max(xy[1], 0), p.height)];
+/** Whether a point lies on the picture or within `margin` (a share of its size) around it. */
+export const insideImage = ([x, y]: XY, p: Picture, margin = 0): boolean =>
+  x >= -margin * p.width && y >= -margin * p.height && x <= (1 + margin) * p.width && y <= (1 + margin) * p.height;
+
+export function clampToImage([x, y]: XY, p: Picture, margin = 0): XY {
+  const [mx, my] = [margin * p.width, margin * p.height];
+  return [Math.min(Math.max(x, 0 - mx), p.width + mx), Math.min(Math.max(y, 0 - my), p.height + my)];
 }
 
 /** Undo and redo over snapshots of the marks and choices. */
@@ -192,8 +227,49 @@ export function parseSessionFile(text: string): Session {
       limbs: typeof limbs === "object" ? { ...limbs } : {},
       // Sessions saved before the choice existed were posed with the actor's proportions.
       proportions: (d.choices?.proportions ?? "actor") === "drawing" ? "drawing" : "actor",
+      camera: parseCamera(d.choices?.camera),
     },
     rig: r === null ? null : { name: r.name, sha256: r.sha256, ...(roles ? { roles: { ...roles } } : {}) },
+    reference: parseReference(d.reference ?? null),
+  };
+}
+
+/** A saved camera choice (sessions saved before it was offered were drawings). */
+function parseCamera(c: any): CameraChoice {
+  if (c === undefined) return { ...DRAWING_CAMERA };
+  const [lo, hi] = FOCAL_MM_RANGE;
+  const ok = (c?.model === "weak-perspective" || c?.model === "perspective") && typeof c.focal_mm === "number" && c.focal_mm >= lo && c.focal_mm <= hi;
+  if (!ok) throw new Error(`session.choices.camera: must be {model: "weak-perspective" | "perspective", focal_mm: ${lo} to ${hi}}`);
+  return { model: c.model, focal_mm: c.focal_mm };
+}
+
+const numbers = (v: unknown, n: number): boolean =>
+  Array.isArray(v) && v.length === n && v.every((x) => typeof x === "number" && Number.isFinite(x));
+
+/** A saved reference pose (sessions saved before it was kept have none). */
+function parseReference(r: any): Reference | null {
+  if (r === null) return null;
+  const n = Array.isArray(r?.names) ? r.names.length : -1;
+  const ok =
+    typeof r.source === "string" &&
+    n > 0 &&
+    r.names.every((v: unknown) => typeof v === "string") &&
+    Array.isArray(r.parents) &&
+    r.parents.length === n &&
+    r.parents.every((p: unknown) => p === null || (Number.isInteger(p) && (p as number) >= 0 && (p as number) < n)) &&
+    Array.isArray(r.local_rotations) &&
+    r.local_rotations.length === n &&
+    r.local_rotations.every((q: unknown) => numbers(q, 4)) &&
+    Array.isArray(r.positions) &&
+    r.positions.length === n &&
+    r.positions.every((p: unknown) => numbers(p, 3));
+  if (!ok) throw new Error("session.reference: must be null or a pose {source, names, parents, local_rotations, positions}, one entry a joint");
+  return {
+    source: r.source,
+    names: [...r.names],
+    parents: [...r.parents],
+    local_rotations: r.local_rotations.map((q: number[]) => [...q]),
+    positions: r.positions.map((p: number[]) => [...p]),
   };
 }
 

@@ -2,7 +2,7 @@
 // detected marks replace the page's as one undoable edit, each with its confidence while
 // it stays where the detector put it; a 501 (no photo extra) is one line and loses nothing.
 import { afterEach, beforeEach, describe, expect, it, vi } from "vitest";
-import { setMark } from "../session";
+import { freshChoices, setMark } from "../session";
 import type { Mark } from "../types";
 import { confidenceOf, detectMarks } from "./detect";
 import { history, redo, undo } from "./history";
@@ -50,15 +50,15 @@ beforeEach(async () => {
   state.error = null;
   state.detected = null;
   // Two marks: too few to solve, so no pose is asked for.
-  await usePicture(own, {} as HTMLImageElement, structuredClone(ownMarks), { view: 0, limbs: {}, proportions: "drawing" }, false);
+  await usePicture(own, {} as HTMLImageElement, structuredClone(ownMarks), freshChoices(), false);
 });
 
 afterEach(() => vi.unstubAllGlobals());
 
 describe("Detect marks", () => {
-  it("uploads the picture's bytes with the kind, and places the marks found as one undoable edit", async () => {
+  it("uploads the picture's bytes, read as a drawing (the page's camera choice), and places the marks found as one undoable edit", async () => {
     serve(200, answer);
-    await detectMarks("drawing");
+    await detectMarks();
     expect(sent).toHaveLength(1);
     expect(sent[0].url).toBe("/api/detect?kind=drawing");
     const file = sent[0].body.get("file") as File;
@@ -90,9 +90,10 @@ describe("Detect marks", () => {
     expect(confidenceOf(state.session.marks.find((m) => m.joint === "Hips")!)).toBe(0.95);
   });
 
-  it("without the photo extra: the 501's line naming the install command, and nothing lost", async () => {
+  it("a photo (the page's camera choice) without the photo extra: the 501's line naming the install command, and nothing lost", async () => {
     serve(501, missingExtra);
-    await detectMarks("photo");
+    state.session.choices.camera = { model: "perspective", focal_mm: 50 };
+    await detectMarks();
     expect(sent[0].url).toBe("/api/detect?kind=photo");
     expect(state.error).toBe(missingExtra.error.message);
     expect(state.error).not.toContain("\n");

@@ -10,9 +10,12 @@ import { api } from "./server";
 import { state } from "./state";
 import { view } from "./view";
 
+/** What the detector reads the picture as: what the session's camera choice says it is. */
+export const detectKind = (): DetectKind => (state.session.choices.camera.model === "perspective" ? "photo" : "drawing");
+
 /** Asks the detector for the picture's marks and places them; a failure is one line and
  * changes nothing (the 501 of a server without the photo extra names its install command). */
-export async function detectMarks(kind: DetectKind): Promise<void> {
+export async function detectMarks(kind: DetectKind = detectKind()): Promise<void> {
   const picture = state.session.picture;
   try {
     const answer = await api.detect(blobOfDataUrl(picture.url), picture.name, kind);

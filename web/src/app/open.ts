@@ -15,7 +15,7 @@ export async function openPicture(file: File): Promise<void> {
     const img = await decode(url, file.name);
     const picture = { name: file.name, width: img.naturalWidth, height: img.naturalHeight, url };
     showError(null);
-    await usePicture(picture, img, [], freshChoices(state.session.choices.proportions), true);
+    await usePicture(picture, img, [], freshChoices(state.session.choices.proportions, state.session.choices.camera), true);
   } catch (e) {
     showError(describe(e));
   }
@@ -26,7 +26,7 @@ export async function openSession(file: File): Promise<void> {
     const s = parseSessionFile(await readAs(file, "text"));
     const img = await decode(s.picture.url, s.picture.name);
     showError(null);
-    await usePicture(s.picture, img, s.marks, s.choices, true);
+    await usePicture(s.picture, img, s.marks, s.choices, true, s.reference);
     state.unsaved = false;
     await expectRig(s.rig);
   } catch (e) {

@@ -21,8 +21,6 @@ export interface State {
   response: PoseResponse | null;
   posed: Posed | null;
   missing: string | null;
-  /** A second pose compared with the one shown (app/reference.ts). */
-  reference: Reference | null;
   error: string | null;
   /** The marks *Detect marks* placed last, on `picture`, with their confidences (app/detect.ts). */
   detected: (Detection & { picture: Picture }) | null;
@@ -33,11 +31,12 @@ export interface State {
 }
 
 /** What undo and redo restore: the picture (shared, never copied: it may be large), its
- * decoded image, and copies of the marks and choices. */
-export type Snapshot = { picture: Picture; image: HTMLImageElement | null; marks: Mark[]; choices: Choices };
+ * decoded image, copies of the marks and choices, and the reference (never changed in
+ * place, so shared). */
+export type Snapshot = { picture: Picture; image: HTMLImageElement | null; marks: Mark[]; choices: Choices; reference: Reference | null };
 
 export const state: State = {
-  session: { picture: { name: "", width: 1, height: 1, url: "" }, marks: [], choices: freshChoices(), rig: null },
+  session: { picture: { name: "", width: 1, height: 1, url: "" }, marks: [], choices: freshChoices(), rig: null, reference: null },
   actor: null,
   actorId: "default",
   defaultActor: null,
@@ -47,7 +46,6 @@ export const state: State = {
   response: null,
   posed: null,
   missing: null,
-  reference: null,
   error: null,
   detected: null,
   solves: 0,

@@ -1,7 +1,7 @@
 // The header's buttons and file inputs, the mirror button, and the picture as a drop
 // target for any file the page opens.
 import { flush } from "../app/autosave";
-import { toggleMirror, toggleProportions } from "../app/choices";
+import { chooseCameraModel, chooseFocal, toggleMirror, toggleProportions } from "../app/choices";
 import { demoMarks } from "../app/demo";
 import { showError } from "../app/errors";
 import { exportFile, exportPose, saveSession } from "../app/export";
@@ -11,7 +11,8 @@ import { clearReference, openReference } from "../app/reference";
 import { useDefaultActor } from "../app/rig";
 import { openRig } from "../app/rigopen";
 import { state } from "../app/state";
-import { display, toggleBodyOnPicture, toggleSkeleton } from "./display";
+import { focalPx } from "../session";
+import { display, marginShown, toggleBeyondFrame, toggleBodyOnPicture, toggleSkeleton } from "./display";
 import { $ } from "./dom";
 
 function onFile(input: HTMLInputElement, use: (f: File) => Promise<void>): void {
@@ -55,8 +56,13 @@ export function listenControls(): void {
   $("redo").onclick = redo;
   $("mirror").onclick = toggleMirror;
   $("proportions").onclick = toggleProportions;
+  const model = $<HTMLSelectElement>("camera-model");
+  model.onchange = () => chooseCameraModel(model.value === "perspective" ? "perspective" : "weak-perspective");
+  const focal = $<HTMLInputElement>("focal-mm");
+  focal.onchange = () => chooseFocal(Number(focal.value));
   $("body-on-picture").onclick = toggleBodyOnPicture;
   $("skeleton").onclick = toggleSkeleton;
+  $("beyond-frame").onclick = toggleBeyondFrame;
   $("error-close").onclick = () => showError(null);
   $("notice-undo").onclick = undo;
   $("notice-close").onclick = () => ($("notice").hidden = true);
@@ -82,8 +88,16 @@ export function renderControls(): void {
   mirror.disabled = !r || r.orientation.alternatives.length === 0;
   mirror.classList.toggle("on", state.session.choices.view === 1);
   $("proportions").classList.toggle("on", state.session.choices.proportions === "actor");
+  const camera = state.session.choices.camera;
+  $<HTMLSelectElement>("camera-model").value = camera.model;
+  const focal = $<HTMLInputElement>("focal-mm");
+  focal.disabled = camera.model !== "perspective";
+  $("focal-row").hidden = focal.disabled;
+  if (document.activeElement !== focal) focal.value = String(camera.focal_mm);
+  $("focal-px").textContent = camera.model === "perspective" ? `(${Math.round(focalPx(camera.focal_mm, state.session.picture))} px)` : "";
   $("body-on-picture").classList.toggle("on", display.bodyOnPicture);
   $("skeleton").classList.toggle("on", display.skeleton);
+  $("beyond-frame").classList.toggle("on", marginShown() > 0);
   $<HTMLButtonElement>("default-actor").disabled = state.actorId === "default";
   $<HTMLButtonElement>("undo").disabled = !history.canUndo;
   $<HTMLButtonElement>("redo").disabled = !history.canRedo;

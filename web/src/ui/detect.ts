@@ -1,9 +1,8 @@
-// Detect marks on the page: the button and its kind, and each detected mark's confidence
+// Detect marks on the page: the button, and each detected mark's confidence
 // shown over the picture (a ring as opaque as the detector is sure, dashed with the
 // percentage beside it below LOW) and in the tooltip of the mark under the pointer.
 import { roleOf } from "../bones";
 import { CONFIG } from "../config";
-import type { DetectKind } from "../detect";
 import { confidenceOf, detectMarks } from "../app/detect";
 import { state } from "../app/state";
 import { labelOf } from "../session";
@@ -21,7 +20,7 @@ export function listenDetect(overlay: Overlay): void {
     // One detection at a time: a second press would race the first's marks.
     button.disabled = true;
     try {
-      await detectMarks($<HTMLSelectElement>("detect-kind").value as DetectKind);
+      await detectMarks();
     } finally {
       button.disabled = false;
     }

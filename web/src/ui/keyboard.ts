@@ -8,7 +8,7 @@ import { mapping, undoMapping } from "../app/mapping";
 import { select } from "../app/selection";
 import { state } from "../app/state";
 import { removeMark } from "../session";
-import { toggleBodyOnPicture, toggleSkeleton } from "./display";
+import { toggleBeyondFrame, toggleBodyOnPicture, toggleSkeleton } from "./display";
 import { $ } from "./dom";
 
 const keyToBone = new Map<string, BoneName>(BONE_NAMES.map((n) => [BONES[n].key, n]));
@@ -19,7 +19,7 @@ function removeSelected(): void {
 
 export function listenKeyboard(): void {
   document.addEventListener("keydown", (e) => {
-    if ((e.target as HTMLElement).tagName === "INPUT") return;
+    if (["INPUT", "SELECT"].includes((e.target as HTMLElement).tagName)) return;
     const ctrl = e.ctrlKey || e.metaKey;
     const key = e.key.toLowerCase();
     const actions: Record<string, () => void> = ctrl
@@ -36,6 +36,7 @@ export function listenKeyboard(): void {
           backspace: removeSelected,
           m: toggleMirror,
           b: toggleBodyOnPicture,
+          o: toggleBeyondFrame,
           k: toggleSkeleton,
           ".": () => {
             const t = limbOf(state.selected) ?? state.response?.limbs[0]?.target;

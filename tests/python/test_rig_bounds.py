@@ -233,3 +233,26 @@ def test_the_server_answers_health_while_an_upload_is_parsed() -> None:
         thread.join(120)
     assert health.status_code == 200 and statuses == [201]
     assert answered_first
+
+
+def test_uploads_beyond_the_parses_at_once_wait_then_hear_busy(monkeypatch: pytest.MonkeyPatch) -> None:
+    from fastapi.testclient import TestClient
+
+    from sketchpose.server import actors, create_app
+
+    turns = threading.BoundedSemaphore(1)
+    monkeypatch.setattr(actors, "_parsing", turns)
+    monkeypatch.setattr(actors, "PARSE_WAIT_S", 0.2)
+    client = TestClient(create_app())
+    clip = humanoid_bvh().encode()
+    assert turns.acquire(timeout=1)  # another upload is being read
+    try:
+        r = client.post("/api/actors", files={"file": ("clip.bvh", clip)})
+    finally:
+        turns.release()
+    assert r.status_code == 503
+    error = r.json()["error"]
+    assert error["type"] == "Busy" and error["field"] == "file" and "try again" in error["message"]
+    assert client.post("/api/actors", files={"file": ("clip.bvh", clip)}).status_code == 201
+    assert turns.acquire(blocking=False)  # every turn was given back, the refused one's too
+    turns.release()

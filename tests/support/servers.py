@@ -14,14 +14,17 @@ from pathlib import Path
 import uvicorn
 from starlette.types import ASGIApp
 
-from sketchpose.server import bind, create_app, url_of
+from sketchpose.server import bind, config, create_app, url_of
 
 
 @contextlib.contextmanager
-def serve_in_thread(app: ASGIApp | None = None, host: str = "127.0.0.1", port: int = 0) -> Iterator[str]:
-    """Runs ``app`` on uvicorn in a background thread; yields its URL (port 0: any free port)."""
+def serve_in_thread(
+    app: ASGIApp | None = None, host: str = "127.0.0.1", port: int = 0, **deadlines: float
+) -> Iterator[str]:
+    """Runs ``app`` on uvicorn in a background thread, configured as ``sketchpose serve``
+    is (``deadlines``: ``config``'s timeouts); yields its URL (port 0: any free port)."""
     sock = bind(host, port)
-    server = uvicorn.Server(uvicorn.Config(app or create_app(), log_level="warning", lifespan="off"))
+    server = uvicorn.Server(config(app or create_app(), **deadlines))
     thread = threading.Thread(target=server.run, kwargs={"sockets": [sock]}, daemon=True)
     thread.start()
     try:

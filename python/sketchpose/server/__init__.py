@@ -11,7 +11,7 @@ errors and responses at the bottom.
 from .errors import ApiError
 from .middleware import CONTENT_SECURITY_POLICY
 from .routes import DEFAULT_MAX_UPLOAD_BYTES, WEBAPP_DIR, create_app
-from .run import bind, run, url_of
+from .run import bind, config, run, url_of
 
 __all__ = [
     "CONTENT_SECURITY_POLICY",
@@ -19,6 +19,7 @@ __all__ = [
     "WEBAPP_DIR",
     "ApiError",
     "bind",
+    "config",
     "create_app",
     "run",
     "url_of",

@@ -21,8 +21,10 @@ from ..rigs.roles import assign_roles, parse_mapping
 from .errors import ApiError
 
 __all__ = [
+    "MAX_PARSES",
     "MAX_UPLOADED_ACTORS",
     "MAX_UPLOADED_BYTES",
+    "PARSE_WAIT_S",
     "ActorStore",
     "actor_json",
     "footprint",
@@ -32,6 +34,13 @@ __all__ = [
 
 MAX_UPLOADED_ACTORS = 16
 """Uploaded actors kept in memory; the oldest is dropped first."""
+MAX_PARSES = 2
+"""Rig files read at once: a 45 MB BVH takes about 1 GiB to parse, so twenty at once took
+7.5 GiB and answered 500s; the others wait their turn."""
+PARSE_WAIT_S = 30.0
+"""How long an upload waits for a turn before the answer is a 503 (busy, try again)."""
+
+_parsing = threading.BoundedSemaphore(MAX_PARSES)
 MAX_UPLOADED_BYTES = 256 * 1024 * 1024
 """The memory the uploaded actors may hold together (by ``footprint``); the oldest are
 dropped first. One upload (50 MB by default) always fits."""
@@ -174,6 +183,20 @@ def saved_upload(name: str, file: BinaryIO) -> Iterator[Path]:
     name = Path(name).name
     head = file.read(64)
     suffix = _check_rig(name, head)
+    if not _parsing.acquire(timeout=PARSE_WAIT_S):
+        raise ApiError(
+            503, "Busy", "file", f"{name}: the server is reading {MAX_PARSES} rigs already; try again shortly"
+        )
+    try:
+        with _private_copy(name, head, suffix, file) as path:
+            yield path
+    finally:
+        _parsing.release()
+
+
+@contextlib.contextmanager
+def _private_copy(name: str, head: bytes, suffix: str, file: BinaryIO) -> Iterator[Path]:
+    """``file`` (its first bytes ``head`` already read) in a private temporary folder."""
     folder = Path(tempfile.mkdtemp(prefix="sketchpose-upload-"))  # mode 0700: private
     try:
         path = folder / f"rig{suffix}"

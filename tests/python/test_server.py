@@ -725,3 +725,25 @@ def test_export_format_body_and_content_type_are_checked(client: TestClient, pos
 def test_no_export_input_gives_a_500(client: TestClient, posed_demo: dict, path: str, value: Any) -> None:
     r = client.post("/api/export?format=bvh", json=_bad(posed_demo, path, value))
     assert r.status_code in (200, 400), r.text
+
+
+def test_a_pose_past_the_deadline_is_a_503_and_the_server_goes_on(
+    monkeypatch: pytest.MonkeyPatch, request_json: dict
+) -> None:
+    import time as clock
+
+    original = routes.pose
+
+    def slow(*args: Any, **kwargs: Any) -> Any:
+        clock.sleep(0.5)
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(routes, "WORK_DEADLINE_S", 0.1)
+    monkeypatch.setattr(routes, "pose", slow)
+    client = TestClient(create_app())
+    r = client.post("/api/pose", json=request_json)
+    assert r.status_code == 503
+    error = r.json()["error"]
+    assert error["type"] == "TooSlow" and error["field"] == "request" and "\n" not in error["message"]
+    monkeypatch.setattr(routes, "pose", original)
+    assert client.post("/api/pose", json=request_json).status_code == 200

@@ -23,10 +23,12 @@ carries a Content-Security-Policy that allows only this origin (:mod:`.middlewar
 
 from __future__ import annotations
 
+import asyncio
 import json
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Any
+from typing import Annotated, Any, TypeVar
 
 from fastapi import FastAPI, File, Form, Query, Request, UploadFile
 from fastapi.responses import FileResponse, HTMLResponse, Response
@@ -56,6 +58,27 @@ DEFAULT_MAX_UPLOAD_BYTES = 50 * 1024 * 1024
 
 WEBAPP_DIR = Path(str(resources.files("sketchpose") / "webapp"))
 """The built web app (``web/``, built by vite into the package)."""
+
+
+T = TypeVar("T")
+
+WORK_DEADLINE_S = 30.0
+"""How long a pose or an export may take before the answer is a 503; the bounds on what a
+request may hold keep real ones far below it (the fuzzed slowest: 2.7 s)."""
+
+
+async def _within_deadline(work: Callable[..., T], *args: Any, **kwargs: Any) -> T:
+    """``work`` in the thread pool, answered with a 503 after ``WORK_DEADLINE_S``: a thread
+    cannot be stopped, but the client is not kept waiting (the pool's thread finishes)."""
+    try:
+        return await asyncio.wait_for(run_in_threadpool(work, *args, **kwargs), WORK_DEADLINE_S)
+    except asyncio.TimeoutError:  # the builtin TimeoutError only from Python 3.11
+        raise ApiError(
+            503,
+            "TooSlow",
+            "request",
+            f"not done within {WORK_DEADLINE_S:g} s; the server is busy or the work too large",
+        ) from None
 
 
 def _require_json(request: Request) -> None:
@@ -122,7 +145,7 @@ def create_app(
         req = parse_request(await request.body())
         # The solve leaves the event loop (it releases the GIL): under load /api/health and
         # the other requests' reading go on beside it, instead of queueing behind every pose.
-        result = await run_in_threadpool(pose, actors.get(req.actor), req, view=view)
+        result = await _within_deadline(pose, actors.get(req.actor), req, view=view)
         return Response(pose_body(result, limb_poses), media_type="application/json")
 
     @app.post("/api/export")
@@ -132,7 +155,7 @@ def create_app(
     ) -> Response:
         fmt = exports.check_format(asked)
         _require_json(request)
-        content = await run_in_threadpool(exports.export, actors, await request.body(), fmt)
+        content = await _within_deadline(exports.export, actors, await request.body(), fmt)
         headers = {"Content-Disposition": f'attachment; filename="pose.{fmt}"'}
         return Response(content, media_type=exports.EXPORT_TYPES[fmt], headers=headers)
 

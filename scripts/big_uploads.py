@@ -20,8 +20,8 @@ from pathlib import Path
 import httpx
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from support.humanoid import humanoid_bvh  # noqa: E402
-from support.servers import serve_child  # noqa: E402
+from support.humanoid import humanoid_bvh
+from support.servers import serve_child
 
 
 def rss_mib(pid: int) -> float:

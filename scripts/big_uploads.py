@@ -71,8 +71,9 @@ def main() -> None:
         for t in watchers:
             t.join()
         print(
-            f"done in {time.perf_counter() - t0:.1f} s: statuses {dict(statuses)}; server RSS {peak[0]:.0f} MiB "
-            f"before, {max(peak):.0f} MiB at the peak; /api/health worst {max(health) * 1000:.0f} ms "
+            f"done in {time.perf_counter() - t0:.1f} s: statuses {dict(statuses)}; server RSS "
+            f"{peak[0]:.0f} MiB before, {max(peak):.0f} MiB at the peak; /api/health worst "
+            f"{max(health) * 1000:.0f} ms "
             f"over {len(health)} polls"
         )
 

@@ -881,7 +881,8 @@ def _add_batch(sub: Any) -> None:
         help="pose every request of a JSONL manifest on Dask (local or a cluster), resumably",
         description="Pose each item of MANIFEST (JSONL: a request v1 inline per line, or "
         '{"id": ..., "request" | "image" | "video": PATH}) into DIR/<id or line number>/, the files that '
-        "`pose`, `photo` or `video` writes with its defaults, each set atomically. Items already done are skipped; a failing item goes to DIR/failures.jsonl and the "
+        "`pose`, `photo` or `video` writes with its defaults, each set atomically. Items already done "
+        "are skipped; a failing item goes to DIR/failures.jsonl and the "
         "batch goes on; DIR/summary.json holds the counts, items per second and the failures. Runs on "
         "an in-process Dask LocalCluster, or on an existing cluster with --scheduler (README: Batches).",
     )

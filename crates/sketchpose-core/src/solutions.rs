@@ -166,19 +166,11 @@ pub(crate) fn enumerate_limb_after(
         };
         if outcome.converged {
             if found.iter().all(distinct) {
-                let posed = start.with_rotations(&chain.joints, &outcome.local_rotations);
-                let orders = if goals.len() > 1 {
-                    Default::default()
-                } else {
-                    crate::ik::depth_orders(problem, &posed)
-                };
-                for order in orders {
-                    let rotations: Vec<_> = chain
-                        .joints
-                        .iter()
-                        .map(|&j| order.local_rotations[j])
-                        .collect();
-                    if apart(problem, &rotations, &outcome.local_rotations) > options.distinct {
+                // Without via marks, each solution's other depth order (its own order is
+                // a root that is found already, and is passed over when popped).
+                if goals.len() == 1 {
+                    let posed = start.with_rotations(&chain.joints, &outcome.local_rotations);
+                    for order in crate::ik::depth_orders(problem, &posed) {
                         roots.push(order);
                         stack.push((Vec::new(), roots.len() - 1, None));
                     }

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ..errors import InputError
 from ..request import PoseRequest, parse_request
@@ -27,8 +28,10 @@ __all__ = [
     "MAX_FRAMES",
     "Key",
     "MarkedFrames",
+    "Tracks",
     "fill_frames",
     "frame_request",
+    "mark_tracks",
     "marks_of",
     "parse_marks",
     "read_marks",
@@ -79,6 +82,32 @@ def marks_of(req: PoseRequest) -> dict[Key, tuple[float, float]]:
         for v in t.via:
             out[("via", t.joint, v.joint)] = (v.xy[0], v.xy[1])
     return out
+
+
+@dataclass(frozen=True)
+class Tracks:
+    """Every mark's place over frames: ``columns`` each mark's key -> its column in ``xy``
+    ``(frames, marks, 2)`` (NaN where a frame has no such mark), and ``layouts`` the frames
+    by their marks' keys, in each frame's order (to read a frame's row back in one step)."""
+
+    columns: dict[Key, int]
+    xy: npt.NDArray[np.float64]
+    layouts: dict[tuple[Key, ...], list[int]]
+
+
+def mark_tracks(per_frame: Sequence[Mapping[Key, tuple[float, float]]]) -> Tracks:
+    """The :class:`Tracks` of each frame's ``marks_of``."""
+    columns: dict[Key, int] = {}
+    for marks in per_frame:
+        for k in marks:
+            columns.setdefault(k, len(columns))
+    xy = np.full((len(per_frame), len(columns), 2), np.nan)
+    layouts: dict[tuple[Key, ...], list[int]] = {}
+    for t, marks in enumerate(per_frame):
+        layouts.setdefault(tuple(marks), []).append(t)
+    for layout, frames in layouts.items():
+        xy[np.ix_(frames, [columns[k] for k in layout])] = [list(per_frame[t].values()) for t in frames]
+    return Tracks(columns, xy, layouts)
 
 
 def frame_request(header: PoseRequest, marks: Mapping[Key, Sequence[float]]) -> dict[str, Any]:

@@ -22,12 +22,11 @@ import numpy.typing as npt
 from ..actor import Actor
 from ..actors.prior import role_joints
 from ..request import PoseRequest, parse_request
-from .marks import Key, MarkedFrames, fill_frames, frame_request, marks_of
+from .marks import Key, MarkedFrames, fill_frames, frame_request, mark_tracks, marks_of
 from .viterbi import viterbi
 
 __all__ = ["SWAP_PENALTY", "mirror_names", "mirrored_request", "unswap"]
 
-Marks = dict[Key, tuple[float, float]]
 FloatArray = npt.NDArray[np.float64]
 
 SWAP_PENALTY = 0.01
@@ -47,13 +46,14 @@ def mirror_names(actor: Actor) -> dict[str, str]:
     return out
 
 
-def _renamed(marks: Marks, names: Mapping[str, str]) -> Marks:
-    return {tuple(names.get(j, j) if i else j for i, j in enumerate(k)): xy for k, xy in marks.items()}
+def _renamed(key: Key, names: Mapping[str, str]) -> Key:
+    """A mark's key with its joints (all but the kind) renamed by ``names``."""
+    return (key[0], *(names.get(j, j) for j in key[1:]))
 
 
 def mirrored_request(req: PoseRequest, names: Mapping[str, str]) -> PoseRequest:
     """``req`` with every mark's joint renamed by ``names`` (others kept)."""
-    return parse_request(frame_request(req, _renamed(marks_of(req), names)))
+    return parse_request(frame_request(req, {_renamed(k, names): xy for k, xy in marks_of(req).items()}))
 
 
 def unswap(
@@ -64,16 +64,12 @@ def unswap(
     given = [t for t, f in enumerate(marked.interpolated) if not f]
     if len(given) < 2 or not names:
         return marked, [False] * len(marked)
-    marks = [marks_of(marked.requests[t]) for t in given]
-    keys = list(dict.fromkeys(k for m in marks for k in m))
-    column = {k: c for c, k in enumerate(keys)}
-    xy = np.full((len(given), len(keys), 2), np.nan)
-    for f, m in enumerate(marks):
-        xy[f, [column[k] for k in m]] = list(m.values())
+    tracks = mark_tracks([marks_of(marked.requests[t]) for t in given])
+    xy = tracks.xy
     # The mirrored labelling's marks, in the same columns: each key's renamed key's place.
-    renamed = [column.get(tuple(names.get(j, j) if i else j for i, j in enumerate(k))) for k in keys]
     mirrored = np.full_like(xy, np.nan)
-    for c, r in enumerate(renamed):
+    for k, c in tracks.columns.items():
+        r = tracks.columns.get(_renamed(k, names))
         if r is not None:
             mirrored[:, r] = xy[:, c]
     extent = np.nanmax(xy, axis=1) - np.nanmin(xy, axis=1)

@@ -44,7 +44,7 @@ from ..result import Limb, LimbSolution, PoseResult, Solution
 from .contact import Contact, FootContact, legs_of, plant_feet
 from .depth import hold_depth_signs
 from .filters import OneEuro, one_euro, smooth_quaternions
-from .marks import Key, MarkedFrames, marks_of
+from .marks import Key, MarkedFrames, mark_tracks, marks_of
 from .swap import unswap
 from .viterbi import viterbi
 
@@ -160,24 +160,15 @@ def _smoothed_marks(
     """Every mark's place over the frames, each One-Euro filtered over the frames that
     have it: the marks' keys, their pixels ``(frames, keys, 2)`` (NaN where a frame has
     none) and each frame's pixels in its request's order (``api.native_request``)."""
-    per_frame = [marks_of(r) for r in marked.requests]
-    keys: dict[Key, int] = {}
-    for marks in per_frame:
-        for k in marks:
-            keys.setdefault(k, len(keys))
-    xy = np.full((len(per_frame), len(keys), 2), np.nan)
-    layouts: dict[tuple[Key, ...], list[int]] = {}  # frames by their marks' keys, in order
-    for t, marks in enumerate(per_frame):
-        layouts.setdefault(tuple(marks), []).append(t)
-    for layout, frames in layouts.items():
-        xy[np.ix_(frames, [keys[k] for k in layout])] = [list(per_frame[t].values()) for t in frames]
+    tracks = mark_tracks([marks_of(r) for r in marked.requests])
+    keys, xy = tracks.columns, tracks.xy
     if options.temporal and not options.marks.passes and len(marked) >= 2:
         # The filter's output is a weighted mean of the frame's marks over time, each
         # weight in [0, 1] summing to 1, so every mark stays inside the image that the
         # marks were checked against.
         xy = one_euro(xy, options.fps, options.marks)
-    rows: list[list[tuple[float, float]]] = [[] for _ in per_frame]
-    for layout, frames in layouts.items():  # marks_of lists them in native_request's order
+    rows: list[list[tuple[float, float]]] = [[] for _ in marked.requests]
+    for layout, frames in tracks.layouts.items():  # marks_of lists them in native_request's order
         for t, row in zip(frames, xy[np.ix_(frames, [keys[k] for k in layout])].tolist(), strict=True):
             rows[t] = row
     return list(keys), xy, rows

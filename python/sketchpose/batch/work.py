@@ -80,9 +80,10 @@ def set_names(item: Item, formats: Sequence[str]) -> list[str]:
     """The files of the set that ``item`` writes: a pose's (a request's or a photo's, with
     the pose files of ``formats``) or a sequence's."""
     if item.kind == "video":
-        from ..sequence.outputs import DEFAULT_OUTPUTS, OUTPUTS
+        from ..sequence.outputs import OUTPUTS
+        from ..sequence.video import VIDEO_INTO_OUTPUTS
 
-        return [name for key in (*DEFAULT_OUTPUTS, "overlay") for name in OUTPUTS[key]] + ["marks.jsonl"]
+        return [name for key in VIDEO_INTO_OUTPUTS for name in OUTPUTS[key]] + ["marks.jsonl"]
     from ..outputs import output_names
 
     return output_names(formats)

@@ -22,7 +22,11 @@ from .temporal import SequenceOptions, solve_sequence
 if TYPE_CHECKING:
     from ..actor import Actor
 
-__all__ = ["DetectedVideo", "detect_video", "video_into"]
+__all__ = ["VIDEO_INTO_OUTPUTS", "DetectedVideo", "detect_video", "video_into"]
+
+
+VIDEO_INTO_OUTPUTS = (*DEFAULT_OUTPUTS, "overlay")
+"""What :func:`video_into` writes (``OUTPUTS`` names), beside the detected ``marks.jsonl``."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -78,7 +82,7 @@ def video_into(path: Path, out: Path, actor: str | None = None) -> list[Path]:
         seq,
         out,
         str(path),
-        outputs=(*DEFAULT_OUTPUTS, "overlay"),
+        outputs=VIDEO_INTO_OUTPUTS,
         marks=video.marks,
         backgrounds=video.frames.__iter__,
     )
